@@ -1,8 +1,11 @@
 """One training loop for every loss: minibatch gradient descent with Adam.
 
 Introduced in notebook 04. The nets here are tiny, so the loop is written for
-speed on a CPU: the dataset is two tensors sliced by a shuffled index (no
-DataLoader), and torch runs on one thread inside the call.
+speed on a CPU: each epoch's minibatches are slices of two shuffled tensors
+(no DataLoader), torch runs on one thread inside the call, Adam is one fused
+kernel call a step (:class:`FusedAdam`), and the series' own ``BCPolicy`` with
+``mse_loss`` is backpropagated by hand (:mod:`flappy.backprop`), bitwise as
+autograd would.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import torch
 from torch import nn
 from tqdm.auto import tqdm
 
+from flappy import backprop
 from flappy.data import Demos
 
 # Chosen so that easy-mode BC reaches the 1000-step cap reliably from 5 demo
@@ -98,17 +102,71 @@ def _check_loss(loss: object, loss_fn: LossFn) -> torch.Tensor:
     return loss
 
 
-def _adam(policy: nn.Module, lr: float) -> torch.optim.Adam:
-    params = list(policy.parameters())
-    if not params:
-        raise ValueError(
-            "the policy has no parameters to train: did its __init__ call super().__init__() "
-            "and assign its layers to self?"
-        )
-    try:  # the fused kernel updates all parameters in one call: ~30% faster per step here
-        return torch.optim.Adam(params, lr=lr, fused=True)
-    except (RuntimeError, TypeError):
-        return torch.optim.Adam(params, lr=lr)
+def _fused_adam_kernel() -> Callable | None:
+    """torch's fused Adam kernel, private API (None where this torch has none)."""
+    return getattr(torch, "_fused_adam_", None)
+
+
+class FusedAdam:
+    """Adam's update exactly as ``torch.optim.Adam(fused=True)`` makes it, one kernel call a step.
+
+    Calling the fused kernel directly skips the Optimizer's bookkeeping (about
+    0.1 ms a step, as much as the update itself for these nets) and the ~0.9 s
+    that constructing the first ``torch.optim`` optimizer of a process spends
+    importing ``torch._dynamo``: the lecturer's first retrain in a fresh kernel.
+    Bitwise equal to ``torch.optim.Adam(fused=True)`` (``tests/test_bc.py``);
+    where this torch has no such kernel, it is that optimizer.
+    """
+
+    def __init__(self, params: list[nn.Parameter], lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
+        if not params:
+            raise ValueError(
+                "the policy has no parameters to train: did its __init__ call super().__init__() "
+                "and assign its layers to self?"
+            )
+        self.params, self.lr, self.betas, self.eps = params, lr, betas, eps
+        self.exp_avg = [torch.zeros_like(p) for p in params]
+        self.exp_avg_sq = [torch.zeros_like(p) for p in params]
+        self.steps = [torch.zeros((), dtype=torch.float32) for _ in params]
+        self.kernel = _fused_adam_kernel()
+        self.fallback = None if self.kernel is not None else self._torch_adam()
+
+    def _torch_adam(self) -> torch.optim.Optimizer:
+        try:
+            return torch.optim.Adam(self.params, lr=self.lr, betas=self.betas, eps=self.eps, fused=True)
+        except (RuntimeError, TypeError):
+            return torch.optim.Adam(self.params, lr=self.lr, betas=self.betas, eps=self.eps)
+
+    def step(self) -> None:
+        if self.fallback is not None:
+            self.fallback.step()
+            return
+        live = [i for i, p in enumerate(self.params) if p.grad is not None]  # as torch.optim skips the rest
+        steps = [self.steps[i] for i in live]
+        torch._foreach_add_(steps, 1)
+        try:
+            self.kernel(
+                [self.params[i] for i in live],
+                [self.params[i].grad for i in live],
+                [self.exp_avg[i] for i in live],
+                [self.exp_avg_sq[i] for i in live],
+                [],
+                steps,
+                amsgrad=False,
+                lr=self.lr,
+                beta1=self.betas[0],
+                beta2=self.betas[1],
+                weight_decay=0.0,
+                eps=self.eps,
+                maximize=False,
+                grad_scale=None,
+                found_inf=None,
+            )
+        except (RuntimeError, TypeError):  # the private kernel's signature moved: use the public optimizer
+            if any(float(t) > 1 for t in steps):
+                raise
+            self.fallback = self._torch_adam()
+            self.fallback.step()
 
 
 def train(
@@ -151,19 +209,27 @@ def train(
             reinitialise(policy, seed)
         torch.manual_seed(seed)
         generator = torch.Generator().manual_seed(seed)
-        optimizer = _adam(policy, lr)
+        params = list(policy.parameters())
+        optimizer = FusedAdam(params, lr)
+        by_hand = backprop.bc_mse_gradients(policy) if backprop.applies(policy, loss_fn) else None
         policy.train()
         bar = tqdm(range(epochs), desc="train", disable=not progress, leave=False)
         for epoch in bar:
             order = torch.randperm(len(states), generator=generator)
+            shuffled_states, shuffled_actions = states[order], actions[order]  # batches are slices of these
             total = 0.0
             for first in range(0, len(states), batch_size):
-                idx = order[first : first + batch_size]
-                loss = _check_loss(loss_fn(policy, states[idx], actions[idx]), loss_fn)
-                optimizer.zero_grad(set_to_none=True)
-                loss.backward()
+                s_batch = shuffled_states[first : first + batch_size]
+                a_batch = shuffled_actions[first : first + batch_size]
+                if by_hand is not None:
+                    loss = by_hand(s_batch, a_batch)
+                else:
+                    loss = _check_loss(loss_fn(policy, s_batch, a_batch), loss_fn)
+                    for p in params:
+                        p.grad = None
+                    loss.backward()
                 optimizer.step()
-                total += loss.item() * len(idx)
+                total += loss.item() * len(s_batch)
             history.losses.append(total / len(states))
             if not np.isfinite(history.losses[-1]):
                 raise FloatingPointError(f"the training loss became {history.losses[-1]} at epoch {epoch + 1}")

@@ -1,0 +1,172 @@
+"""The training loop's fast path computes exactly what the textbook path computes.
+
+Hand-written backprop for BCPolicy + mse_loss and the directly called fused
+Adam kernel are only allowed because they are bitwise equal to autograd and to
+``torch.optim.Adam(fused=True)``; these tests hold them to that.
+"""
+
+import importlib
+
+import pytest
+import torch
+from torch import nn
+
+import flappy as fb
+from flappy import backprop
+from flappy.train import FusedAdam, reinitialise
+
+
+class AutogradBC(fb.BCPolicy):
+    """The same net under another class name, so train() takes the autograd path."""
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return fb.collect_demos("hard", episodes=2, seed=3)
+
+
+@pytest.mark.parametrize("batch", [64, 41, 1])
+def test_backprop_by_hand_is_bitwise_what_autograd_gives(batch):
+    torch.manual_seed(batch)
+    policy = fb.BCPolicy()
+    s, a = torch.rand(batch, 4), torch.rand(batch, 20)
+    loss = fb.mse_loss(policy, s, a)
+    loss.backward()
+    expected = [p.grad.clone() for p in policy.parameters()]
+    by_hand = backprop.bc_mse_gradients(policy)(s, a)
+    assert torch.equal(by_hand, loss.detach())
+    for name_param, want in zip(policy.named_parameters(), expected):
+        name, param = name_param
+        assert torch.equal(param.grad, want), f"{name}: hand-written gradient differs from autograd"
+
+
+def test_train_by_hand_equals_train_through_autograd(demos, monkeypatch):
+    calls = []
+    original = backprop.bc_mse_gradients
+    monkeypatch.setattr(backprop, "bc_mse_gradients", lambda p: calls.append(p) or original(p))
+    fast, slow = fb.BCPolicy(), AutogradBC()
+    assert backprop.applies(fast, fb.mse_loss) and not backprop.applies(slow, fb.mse_loss)
+    h_fast = fb.train(fast, fb.mse_loss, demos, epochs=3, seed=7, progress=False)
+    h_slow = fb.train(slow, fb.mse_loss, demos, epochs=3, seed=7, progress=False)
+    assert calls == [fast], "train() should backpropagate BCPolicy + mse_loss by hand, and nothing else"
+    assert h_fast.losses == h_slow.losses
+    for (name, p), q in zip(fast.named_parameters(), slow.parameters()):
+        assert torch.equal(p, q), f"{name} differs after training by hand vs through autograd"
+
+
+def test_fine_tuning_by_hand_equals_fine_tuning_through_autograd(demos):
+    fast, slow = fb.BCPolicy(), AutogradBC()
+    for policy in (fast, slow):
+        fb.train(policy, fb.mse_loss, demos, epochs=1, seed=1, progress=False)
+        fb.train(policy, fb.mse_loss, demos, epochs=1, seed=2, progress=False, reinit=False)
+    assert all(torch.equal(p, q) for p, q in zip(fast.parameters(), slow.parameters()))
+
+
+def _hooked():
+    policy = fb.BCPolicy()
+    policy.net[2].register_forward_hook(lambda module, inputs, output: output * 2)
+    return policy
+
+
+def _patched():
+    policy = fb.BCPolicy()
+    policy.forward = lambda s: policy.net(s) * 0.5
+    return policy
+
+
+def _frozen():
+    policy = fb.BCPolicy()
+    policy.net[0].weight.requires_grad_(False)
+    return policy
+
+
+def _other_layers():
+    policy = fb.BCPolicy()
+    policy.net[1] = nn.Tanh()
+    return policy
+
+
+@pytest.mark.parametrize("make, loss_fn", [
+    (AutogradBC, fb.mse_loss),
+    (fb.BCPolicy, lambda p, s, a: fb.mse_loss(p, s, a)),
+    (fb.BCPolicy, fb.flow_matching_loss),
+    (_hooked, fb.mse_loss),
+    (_patched, fb.mse_loss),
+    (_frozen, fb.mse_loss),
+    (_other_layers, fb.mse_loss),
+    (lambda: fb.BCPolicy().double(), fb.mse_loss),
+    (fb.FlowMatchingPolicy, fb.mse_loss),
+], ids=["subclass", "wrapped-loss", "flow-loss", "hook", "patched-forward", "frozen", "tanh", "float64", "flow"])
+def test_anything_but_the_series_own_bc_and_mse_goes_through_autograd(make, loss_fn):
+    assert not backprop.applies(make(), loss_fn)
+
+
+def test_the_series_own_bc_policy_takes_the_hand_written_path():
+    assert backprop.applies(fb.BCPolicy(), fb.mse_loss)
+    assert backprop.applies(fb.BCPolicy(hidden=32), fb.mse_loss)
+
+
+def _adam_pair(lr=1e-3):
+    torch.manual_seed(0)
+    ours = [nn.Parameter(torch.randn(5, 3)), nn.Parameter(torch.randn(3)), nn.Parameter(torch.randn(2))]
+    theirs = [nn.Parameter(p.detach().clone()) for p in ours]
+    return ours, FusedAdam(ours, lr), theirs, torch.optim.Adam(theirs, lr=lr, fused=True)
+
+
+def test_fused_adam_is_torch_adam_bitwise_even_when_a_parameter_has_no_gradient():
+    ours, opt, theirs, ref = _adam_pair()
+    for step in range(6):
+        grads = [torch.randn_like(p) for p in ours]
+        for i, (p, q, g) in enumerate(zip(ours, theirs, grads)):
+            skip = i == 2 and step % 2 == 0  # a parameter the loss did not touch this step
+            p.grad = None if skip else g.clone()
+            q.grad = None if skip else g.clone()
+        opt.step()
+        ref.step()
+        for p, q in zip(ours, theirs):
+            assert torch.equal(p, q), f"step {step}: FusedAdam drifted from torch.optim.Adam"
+    assert opt.fallback is None, "the direct kernel call should have been used"
+
+
+def test_fused_adam_is_torch_adam_where_the_kernel_is_missing(monkeypatch):
+    train_module = importlib.import_module("flappy.train")  # fb.train is the function
+    monkeypatch.setattr(train_module, "_fused_adam_kernel", lambda: None)
+    ours, opt, theirs, ref = _adam_pair()
+    assert isinstance(opt.fallback, torch.optim.Adam)
+    for _ in range(3):
+        for p, q in zip(ours, theirs):
+            p.grad = torch.ones_like(p)
+            q.grad = torch.ones_like(q)
+        opt.step()
+        ref.step()
+    assert all(torch.equal(p, q) for p, q in zip(ours, theirs))
+
+
+def test_fused_adam_rejects_an_empty_parameter_list():
+    with pytest.raises(ValueError, match="no parameters"):
+        FusedAdam([], 1e-3)
+
+
+def _textbook_train(policy, demos, epochs, seed, batch_size=64, lr=1e-3):
+    """The plain loop: torch.optim.Adam, autograd, index-gathered batches in the same shuffled order."""
+    states, actions = torch.as_tensor(demos.states), torch.as_tensor(demos.actions)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=lr, fused=True)
+    generator = torch.Generator().manual_seed(seed)
+    for _ in range(epochs):
+        order = torch.randperm(len(states), generator=generator)
+        for first in range(0, len(states), batch_size):
+            idx = order[first : first + batch_size]
+            loss = fb.mse_loss(policy, states[idx], actions[idx])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+
+
+@pytest.mark.parametrize("make", [fb.BCPolicy, AutogradBC], ids=["by-hand", "autograd"])
+def test_train_computes_what_the_textbook_loop_computes(demos, make):
+    trained, textbook = make(), make()
+    fb.train(trained, fb.mse_loss, demos, epochs=2, seed=5, progress=False)
+    reinitialise(textbook, 5)  # the weights train() starts from
+    _textbook_train(textbook, demos, epochs=2, seed=5)
+    for (name, p), q in zip(trained.named_parameters(), textbook.parameters()):
+        assert torch.equal(p, q), f"{name}: train() and the textbook loop disagree"
