@@ -2,8 +2,9 @@
 
 Introduced in notebook 04. The nets here are tiny, so the loop is written for
 speed on a CPU: each epoch's minibatches are slices of two shuffled tensors
-(no DataLoader), torch runs on one thread inside the call, Adam is one fused
-kernel call a step (:class:`FusedAdam`), and the series' own ``BCPolicy`` with
+(no DataLoader); torch runs on one thread inside the call, with denormal
+floats flushed to zero (:func:`flush_denormals`); Adam is one fused kernel
+call a step (:class:`FusedAdam`); and the series' own ``BCPolicy`` with
 ``mse_loss`` is backpropagated by hand (:mod:`flappy.backprop`), bitwise as
 autograd would.
 """
@@ -58,6 +59,31 @@ def single_thread() -> Iterator[None]:
         yield
     finally:
         torch.set_num_threads(before)
+
+
+def _flushing_denormals() -> bool:
+    """Whether this thread's CPU treats float32 values below ~1.2e-38 as zero."""
+    return torch.tensor(1e-39, dtype=torch.float32).item() == 0.0
+
+
+@contextmanager
+def flush_denormals() -> Iterator[None]:
+    """Treat denormal floats (below ~1.2e-38) as zero on this thread, then restore.
+
+    Training makes some: Adam's running mean of squared gradients for weights
+    whose gradient has all but vanished. On x86 CPUs each arithmetic step on one
+    costs a slow microcode assist; flushing them takes a third off BC's training
+    time here. Nothing the nets learn moves: with eps = 1e-8 in Adam's
+    denominator those values are ~1e-30 below anything that changes a weight,
+    and the trained weights are bitwise those of a run without flushing
+    (``tests/test_train_fast_path.py``). A no-op where the CPU cannot flush.
+    """
+    before = _flushing_denormals()
+    torch.set_flush_denormal(True)
+    try:
+        yield
+    finally:
+        torch.set_flush_denormal(before)
 
 
 def reinitialise(policy: nn.Module, seed: int) -> None:
@@ -204,7 +230,7 @@ def train(
     states, actions = check_demos(demos)  # (N, 4), (N, T)
     history = History()
     start = time.perf_counter()
-    with single_thread(), torch.random.fork_rng():
+    with single_thread(), flush_denormals(), torch.random.fork_rng():
         if reinit:
             reinitialise(policy, seed)
         torch.manual_seed(seed)

@@ -13,7 +13,7 @@ from torch import nn
 
 import flappy as fb
 from flappy import backprop
-from flappy.train import FusedAdam, reinitialise
+from flappy.train import DEFAULT_EPOCHS, FusedAdam, flush_denormals, reinitialise
 
 
 class AutogradBC(fb.BCPolicy):
@@ -170,3 +170,25 @@ def test_train_computes_what_the_textbook_loop_computes(demos, make):
     _textbook_train(textbook, demos, epochs=2, seed=5)
     for (name, p), q in zip(trained.named_parameters(), textbook.parameters()):
         assert torch.equal(p, q), f"{name}: train() and the textbook loop disagree"
+
+
+def test_the_default_bc_run_is_bitwise_the_textbook_loop_without_flushing():
+    """The series' numbers come from the fast path; they are the plain loop's, to the last bit."""
+    demos = fb.collect_demos("hard", episodes=5, seed=0)
+    trained, textbook = fb.BCPolicy(), AutogradBC()
+    fb.train(trained, fb.mse_loss, demos, seed=0, progress=False)
+    reinitialise(textbook, 0)
+    _textbook_train(textbook, demos, epochs=DEFAULT_EPOCHS, seed=0)  # denormals kept, autograd, torch.optim
+    assert all(torch.equal(p, q) for p, q in zip(trained.parameters(), textbook.parameters()))
+
+
+@pytest.mark.parametrize("caller", [False, True])
+def test_flush_denormals_flushes_inside_and_restores_the_callers_setting(caller):
+    if not torch.set_flush_denormal(caller):
+        pytest.skip("this CPU cannot flush denormals")
+    try:
+        with flush_denormals():
+            assert torch.tensor(1e-39).item() == 0.0
+        assert (torch.tensor(1e-39).item() == 0.0) == caller
+    finally:
+        torch.set_flush_denormal(False)
