@@ -7,34 +7,67 @@
 The same work both ways: 5 expert episodes per mode, 30 epochs of batch 64 with
 Adam 1e-3, then 50 evaluation episodes with 20 predicted / 10 executed.
 
-- fast path: flappy's recipe (index-sliced tensor batches, one torch thread
-  inside train and evaluate, fused Adam, all 50 episodes in lockstep with one
-  batched query per 10 steps);
-- tutorial loop: a DataLoader with shuffle, torch's default threads, plain Adam,
-  one episode at a time with a batch-1 query every 10 steps.
+- fast path: what ``fb.bc_recipe`` runs (batches sliced from a shuffled copy,
+  one torch thread inside train and evaluate, BCPolicy + MSE backpropagated by
+  hand and one fused Adam kernel call a step, all 50 episodes in lockstep with
+  one batched query per 10 steps);
+- tutorial loop: the notes' loop, a DataLoader with shuffle, torch's default
+  threads, ``torch.optim.Adam``, autograd, one episode at a time with a batch-1
+  query every 10 steps.
+
+Each method runs in a fresh Python process of its own, one after the other, and
+is timed from after its imports. "warm" first runs one small training and
+evaluation of the same method, so that one-off costs (torch importing
+``torch._dynamo`` the first time a ``torch.optim`` optimizer is built, about
+0.9 s here) are left out; "cold" is a lecturer's first run in a fresh kernel.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing
+import subprocess
+import sys
 import time
 
-import numpy as np
-import torch
-from torch.utils.data import DataLoader, TensorDataset
-
-import flappy as fb
-from flappy.evaluate import evaluate_one_at_a_time
-from flappy.recipes import bc_recipe
+MODES = ("easy", "hard")
+METHODS = {"fast": "fast path (flappy)", "tutorial": "tutorial loop"}
 
 
-def tutorial_loop(difficulty: str, epochs: int, seed: int = 0) -> float:
-    """The notes' loop, line for line in spirit; returns the mean episode length."""
-    torch.manual_seed(seed)
-    demos = fb.collect_demos(difficulty, episodes=5, seed=seed)
+def _fast(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
+    import flappy as fb
+    from flappy.recipes import DEMO_EPISODES
+
+    start = time.perf_counter()
+    demos = fb.collect_demos(difficulty, episodes=DEMO_EPISODES, seed=0)
+    clock["demos"] += time.perf_counter() - start
+    policy = fb.BCPolicy()
+    start = time.perf_counter()
+    fb.train(policy, fb.mse_loss, demos, epochs=epochs, seed=0, progress=False)
+    clock["train"] += time.perf_counter() - start
+    start = time.perf_counter()
+    result = fb.evaluate(policy, difficulty, episodes=eval_episodes, seed=1000)
+    clock["eval"] += time.perf_counter() - start
+    return result.mean
+
+
+def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
+    """The notes' loop, line for line in spirit."""
+    import numpy as np
+    import torch
+    from torch.utils.data import DataLoader, TensorDataset
+
+    import flappy as fb
+    from flappy.evaluate import evaluate_one_at_a_time
+
+    start = time.perf_counter()
+    torch.manual_seed(0)
+    demos = fb.collect_demos(difficulty, episodes=5, seed=0)
     dataset = TensorDataset(torch.as_tensor(demos.states), torch.as_tensor(demos.actions))
     loader = DataLoader(dataset, batch_size=64, shuffle=True)
+    clock["demos"] += time.perf_counter() - start
+    start = time.perf_counter()
     policy = fb.BCPolicy()
     optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
     for _ in range(epochs):
@@ -43,8 +76,25 @@ def tutorial_loop(difficulty: str, epochs: int, seed: int = 0) -> float:
             optimizer.zero_grad()
             loss.backward()
             optimizer.step()
-    lengths, _ = evaluate_one_at_a_time(policy, difficulty, episodes=50, seed=1000)
+    clock["train"] += time.perf_counter() - start
+    start = time.perf_counter()
+    lengths, _ = evaluate_one_at_a_time(policy, difficulty, episodes=eval_episodes, seed=1000)
+    clock["eval"] += time.perf_counter() - start
     return float(np.mean(lengths))
+
+
+def worker(method: str, epochs: int, warm: bool) -> dict:
+    """One method, both modes, in this process; what the parent prints."""
+    import torch
+
+    run = {"fast": _fast, "tutorial": _tutorial}[method]
+    if warm:
+        run("easy", 1, 2, {"demos": 0.0, "train": 0.0, "eval": 0.0})
+    clock = {"demos": 0.0, "train": 0.0, "eval": 0.0}
+    start = time.perf_counter()
+    means = {d: run(d, epochs, 50, clock) for d in MODES}
+    return {"seconds": time.perf_counter() - start, "means": means, **clock, "threads": torch.get_num_threads(),
+            "torch": torch.__version__}
 
 
 def _spin(seconds: float) -> None:
@@ -54,32 +104,45 @@ def _spin(seconds: float) -> None:
         pass
 
 
+def _in_fresh_process(method: str, epochs: int, warm: bool) -> dict:
+    command = [sys.executable, __file__, "--worker", method, "--epochs", str(epochs)] + (["--warm"] if warm else [])
+    done = subprocess.run(command, capture_output=True, text=True, check=True)
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 epochs instead of 30")
     parser.add_argument("--busy-core", action="store_true", help="keep one core busy in another process")
+    parser.add_argument("--worker", choices=sorted(METHODS), help=argparse.SUPPRESS)
+    parser.add_argument("--epochs", type=int, default=30, help=argparse.SUPPRESS)
+    parser.add_argument("--warm", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.worker:
+        print(json.dumps(worker(args.worker, args.epochs, args.warm)))
+        return
     epochs = 3 if args.quick else 30
     busy = None
     if args.busy_core:
         busy = multiprocessing.Process(target=_spin, args=(3600.0,), daemon=True)
         busy.start()
+    try:
+        rows = {(m, w): _in_fresh_process(m, epochs, w) for w in (True, False) for m in METHODS}
+    finally:
+        if busy is not None:
+            busy.terminate()
+    info = rows[("tutorial", True)]
     load = "one core busy elsewhere" if busy else "quiet machine"
-    print(f"torch {torch.__version__}, {torch.get_num_threads()} default threads, {epochs} epochs, {load}")
-    rows = []
-    for name, run in [
-        ("fast path (flappy)", lambda d: bc_recipe(d, epochs=epochs).result.mean),
-        ("tutorial loop", lambda d: tutorial_loop(d, epochs)),
-    ]:
-        start = time.perf_counter()
-        means = {d: run(d) for d in ("easy", "hard")}
-        rows.append((name, time.perf_counter() - start, means))
-    print(f"\n{'method':<20} {'both modes (s)':>15} {'easy mean':>10} {'hard mean':>10}")
-    for name, seconds, means in rows:
-        print(f"{name:<20} {seconds:15.1f} {means['easy']:10.0f} {means['hard']:10.0f}")
-    print(f"\nspeed-up: {rows[1][1] / rows[0][1]:.1f}x")
-    if busy is not None:
-        busy.terminate()
+    print(f"torch {info['torch']}, {info['threads']} default threads, {epochs} epochs, {load}, "
+          "each method in a fresh process")
+    print(f"\n{'method':<20} {'start':<5} {'both modes (s)':>14} {'demos':>6} {'train':>6} {'eval':>6}"
+          f" {'easy mean':>10} {'hard mean':>10}")
+    for (method, warm), r in rows.items():
+        print(f"{METHODS[method]:<20} {'warm' if warm else 'cold':<5} {r['seconds']:14.2f} {r['demos']:6.2f}"
+              f" {r['train']:6.2f} {r['eval']:6.2f} {r['means']['easy']:10.0f} {r['means']['hard']:10.0f}")
+    for warm in (True, False):
+        fast, tutorial = rows[("fast", warm)]["seconds"], rows[("tutorial", warm)]["seconds"]
+        print(f"speed-up, {'warm' if warm else 'cold'}: {tutorial / fast:.1f}x")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,139 @@
+"""One BC training step, taken apart: where the time goes, and the floor under it.
+
+    python benchmarks/bench_step.py
+
+Times, on one torch thread, a batch-64 Adam step of BCPolicy + MSE three ways
+(flappy's train() path, autograd with torch.optim.Adam, the tutorial's
+DataLoader loop at torch's default threads), then the arithmetic no step can
+avoid: the matrix products of the forward and backward pass and the fused
+Adam kernel alone. The last lines turn that floor into the largest speed-up
+over the tutorial loop any single-core implementation of the same work could
+reach, given the rest of the run (demos and evaluation) as measured by
+``bench_bc.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import torch
+from torch.nn import functional as F
+from torch.utils.data import DataLoader, TensorDataset
+
+import flappy as fb
+from flappy import backprop
+from flappy.train import FusedAdam, flush_denormals, single_thread
+
+BATCH = 64
+
+
+def _per_call(fn, repeats: int) -> float:
+    for _ in range(repeats // 10):
+        fn()
+    start = time.perf_counter()
+    for _ in range(repeats):
+        fn()
+    return (time.perf_counter() - start) / repeats
+
+
+def _train_step(demos, epochs: int) -> float:
+    policy = fb.BCPolicy()
+    history = fb.train(policy, fb.mse_loss, demos, epochs=epochs, progress=False)
+    steps = epochs * -(-len(demos.states) // BATCH)
+    return history.seconds / steps
+
+
+def _autograd_step(demos, epochs: int) -> float:
+    states, actions = torch.as_tensor(demos.states), torch.as_tensor(demos.actions)
+    policy = fb.BCPolicy()
+    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3, fused=True)
+    steps = 0
+    start = time.perf_counter()
+    with single_thread():
+        for _ in range(epochs):
+            order = torch.randperm(len(states))
+            for first in range(0, len(states), BATCH):
+                idx = order[first : first + BATCH]
+                loss = fb.mse_loss(policy, states[idx], actions[idx])
+                optimizer.zero_grad()
+                loss.backward()
+                optimizer.step()
+                loss.item()
+                steps += 1
+    return (time.perf_counter() - start) / steps
+
+
+def _tutorial_step(demos, epochs: int) -> float:
+    loader = DataLoader(TensorDataset(torch.as_tensor(demos.states), torch.as_tensor(demos.actions)),
+                        batch_size=BATCH, shuffle=True)
+    policy = fb.BCPolicy()
+    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    steps = 0
+    start = time.perf_counter()
+    for _ in range(epochs):
+        for s_batch, a_batch in loader:
+            loss = fb.mse_loss(policy, s_batch, a_batch)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            steps += 1
+    return (time.perf_counter() - start) / steps
+
+
+def _floor(repeats: int) -> tuple[float, float]:
+    """(matrix products of one step, the fused Adam kernel of one step), on one thread."""
+    policy = fb.BCPolicy()
+    first, _, second, _, third, _ = policy.net
+    s, h, z3 = torch.rand(BATCH, 4), torch.rand(BATCH, 256), torch.rand(BATCH, 20)
+    products = [
+        lambda: F.linear(s, first.weight, first.bias),  # forward
+        lambda: F.linear(h, second.weight, second.bias),
+        lambda: F.linear(h, third.weight, third.bias),
+        lambda: z3.t().mm(h),  # dL/dW3
+        lambda: z3.mm(third.weight),  # dL/dh2
+        lambda: h.t().mm(h),  # dL/dW2
+        lambda: h.mm(second.weight),  # dL/dh1
+        lambda: h.t().mm(s),  # dL/dW1
+    ]
+    params = list(policy.parameters())
+    for p in params:
+        p.grad = torch.randn_like(p) * 1e-3
+    adam = FusedAdam(params, 1e-3)
+    with single_thread(), flush_denormals(), torch.no_grad():
+        matmul = sum(_per_call(fn, repeats) for fn in products)
+        update = _per_call(adam.step, repeats)
+    return matmul, update
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--epochs", type=int, default=5)
+    parser.add_argument("--other-seconds", type=float, default=0.52,
+                        help="demos + evaluation of both modes in the fast path (bench_bc.py's 'demos' + 'eval')")
+    parser.add_argument("--tutorial-seconds", type=float, default=13.6,
+                        help="the tutorial loop's whole run, both modes (bench_bc.py, warm)")
+    args = parser.parse_args()
+    demos = fb.collect_demos("hard", episodes=5, seed=0)
+    steps_per_mode = 30 * -(-len(demos.states) // BATCH)
+    assert backprop.applies(fb.BCPolicy(), fb.mse_loss)
+    rows = [
+        ("fb.train (by hand, fused Adam kernel, 1 thread)", _train_step(demos, args.epochs)),
+        ("autograd + torch.optim.Adam(fused), 1 thread", _autograd_step(demos, args.epochs)),
+        ("tutorial: DataLoader, default threads", _tutorial_step(demos, args.epochs)),
+    ]
+    matmul, update = _floor(2000)
+    rows += [("floor: the 8 matrix products alone", matmul), ("floor: the fused Adam kernel alone", update),
+             ("floor: both", matmul + update)]
+    print(f"torch {torch.__version__}; one step = batch {BATCH}; {steps_per_mode} steps per mode at 30 epochs\n")
+    print(f"{'':<50} {'ms/step':>8} {'train, both modes (s)':>22}")
+    for name, seconds in rows:
+        print(f"{name:<50} {seconds * 1e3:8.3f} {2 * steps_per_mode * seconds:22.2f}")
+    best = args.other_seconds + 2 * steps_per_mode * (matmul + update)
+    print(f"\nat the floor, with demos + evaluation at {args.other_seconds:.2f} s, the whole run would take "
+          f"{best:.2f} s: at most {args.tutorial_seconds / best:.1f}x the tutorial loop's "
+          f"{args.tutorial_seconds:.1f} s")
+
+
+if __name__ == "__main__":
+    main()
