@@ -33,7 +33,8 @@ lint: setup
 	$(BIN)/python -m ruff check flappy tests benchmarks
 
 execute: setup        ## re-execute every lecture notebook in place, then refresh the student copies
-	$(BIN)/jupyter nbconvert --to notebook --execute --inplace notebooks/[0-9]*.ipynb
+	$(BIN)/jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.record_timing=False \
+		notebooks/[0-9]*.ipynb
 	$(BIN)/python -m flappy.exercises
 
 figures: setup        ## regenerate figures/
@@ -44,6 +45,7 @@ exercises: setup      ## regenerate the student copies in notebooks/exercises/
 
 bench: setup          ## the timings the README quotes
 	$(BIN)/python benchmarks/bench_bc.py
+	$(BIN)/python benchmarks/bench_step.py
 	$(BIN)/python benchmarks/bench_demos.py
 	$(BIN)/python benchmarks/bench_flow.py
 

@@ -16,8 +16,8 @@ In the student copy the region becomes, at the marker's indentation:
   reads, such as ``writeup = \"\"\"...\"\"\"``): ``Your answer here. (Exercise N.k: ...)``.
 
 ``N`` is the notebook's number (``03_bc_policy.ipynb`` -> 3) and ``k`` counts the
-regions of that notebook from 1, in cell order. Outputs, execution counts and
-widget state are cleared; everything else (cell ids, tags, slideshow metadata)
+regions of that notebook from 1, in cell order. Outputs, execution counts, run
+timestamps and widget state are cleared; everything else (cell ids, tags, slideshow metadata)
 is kept. The same lecture notebook always gives a byte-identical copy.
 
 Usage, from the repository root::
@@ -147,6 +147,7 @@ def _process(nb: NotebookNode, number: int, name: str = "notebook") -> tuple[Not
         if cell.cell_type == "code":
             cell.outputs = []
             cell.execution_count = None
+        cell.metadata.pop("execution", None)  # run timestamps, should a lecture copy carry any
     student.metadata.pop("widgets", None)
     _ensure_ids(student, name)
     return student, regions

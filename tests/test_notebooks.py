@@ -36,3 +36,12 @@ def test_opens_with_what_you_will_learn_and_closes_with_a_summary(path):
     nb = nbformat.read(path, as_version=4)
     assert "**You will learn**" in nb.cells[0].source
     assert "## Summary" in nb.cells[-1].source
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS + sorted(NOTEBOOKS[0].parent.glob("exercises/*.ipynb")),
+                         ids=lambda p: str(p.relative_to(p.parents[1])))
+def test_no_run_timestamps_are_committed(path):
+    """`make execute` runs with record_timing off, so a re-run changes only what the cells print."""
+    nb = nbformat.read(path, as_version=4)
+    stamped = [i for i, cell in enumerate(nb.cells) if "execution" in cell.metadata]
+    assert not stamped, f"{path.name}: cells {stamped} carry execution timestamps; run `make execute`"
