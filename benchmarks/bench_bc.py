@@ -20,6 +20,8 @@ is timed from after its imports. "warm" first runs one small training and
 evaluation of the same method, so that one-off costs (torch importing
 ``torch._dynamo`` the first time a ``torch.optim`` optimizer is built, about
 0.9 s here) are left out; "cold" is a lecturer's first run in a fresh kernel.
+The last line is the floor under any single-core implementation of the same
+training (``bench_step.py`` takes one step apart).
 """
 
 from __future__ import annotations
@@ -83,10 +85,24 @@ def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> 
     return float(np.mean(lengths))
 
 
+def _training_floor(epochs: int) -> dict:
+    """The arithmetic no implementation of the training can skip: matrix products and Adam, one core."""
+    import torch
+    from bench_step import BATCH, floor_per_step
+
+    import flappy as fb
+
+    matmul, update = floor_per_step(2000)
+    steps = 2 * epochs * -(-len(fb.collect_demos("easy", episodes=5, seed=0).states) // BATCH)
+    return {"train": steps * (matmul + update), "torch": torch.__version__}
+
+
 def worker(method: str, epochs: int, warm: bool) -> dict:
     """One method, both modes, in this process; what the parent prints."""
     import torch
 
+    if method == "floor":
+        return _training_floor(epochs)
     run = {"fast": _fast, "tutorial": _tutorial}[method]
     if warm:
         run("easy", 1, 2, {"demos": 0.0, "train": 0.0, "eval": 0.0})
@@ -114,7 +130,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 epochs instead of 30")
     parser.add_argument("--busy-core", action="store_true", help="keep one core busy in another process")
-    parser.add_argument("--worker", choices=sorted(METHODS), help=argparse.SUPPRESS)
+    parser.add_argument("--worker", choices=[*METHODS, "floor"], help=argparse.SUPPRESS)
     parser.add_argument("--epochs", type=int, default=30, help=argparse.SUPPRESS)
     parser.add_argument("--warm", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -128,6 +144,7 @@ def main() -> None:
         busy.start()
     try:
         rows = {(m, w): _in_fresh_process(m, epochs, w) for w in (True, False) for m in METHODS}
+        floor = _in_fresh_process("floor", epochs, False)
     finally:
         if busy is not None:
             busy.terminate()
@@ -143,6 +160,11 @@ def main() -> None:
     for warm in (True, False):
         fast, tutorial = rows[("fast", warm)]["seconds"], rows[("tutorial", warm)]["seconds"]
         print(f"speed-up, {'warm' if warm else 'cold'}: {tutorial / fast:.1f}x")
+    fast = rows[("fast", True)]
+    best = floor["train"] + fast["demos"] + fast["eval"]
+    print(f"\nfloor: the matrix products and Adam updates of both trainings take {floor['train']:.2f} s on one core"
+          f" at full speed; with the fast path's demos and evaluation, {best:.2f} s in all, at most"
+          f" {rows[('tutorial', True)]['seconds'] / best:.1f}x the tutorial loop (warm)")
 
 
 if __name__ == "__main__":

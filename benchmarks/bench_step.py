@@ -6,10 +6,9 @@ Times, on one torch thread, a batch-64 Adam step of BCPolicy + MSE three ways
 (flappy's train() path, autograd with torch.optim.Adam, the tutorial's
 DataLoader loop at torch's default threads), then the arithmetic no step can
 avoid: the matrix products of the forward and backward pass and the fused
-Adam kernel alone. The last lines turn that floor into the largest speed-up
-over the tutorial loop any single-core implementation of the same work could
-reach, given the rest of the run (demos and evaluation) as measured by
-``bench_bc.py``.
+Adam kernel alone: the floor under any single-core implementation of the same
+training. ``bench_bc.py`` turns it into the largest speed-up such an
+implementation could reach over the tutorial loop.
 """
 
 from __future__ import annotations
@@ -81,7 +80,7 @@ def _tutorial_step(demos, epochs: int) -> float:
     return (time.perf_counter() - start) / steps
 
 
-def _floor(repeats: int) -> tuple[float, float]:
+def floor_per_step(repeats: int) -> tuple[float, float]:
     """(matrix products of one step, the fused Adam kernel of one step), on one thread."""
     policy = fb.BCPolicy()
     first, _, second, _, third, _ = policy.net
@@ -109,10 +108,6 @@ def _floor(repeats: int) -> tuple[float, float]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--epochs", type=int, default=5)
-    parser.add_argument("--other-seconds", type=float, default=0.52,
-                        help="demos + evaluation of both modes in the fast path (bench_bc.py's 'demos' + 'eval')")
-    parser.add_argument("--tutorial-seconds", type=float, default=13.6,
-                        help="the tutorial loop's whole run, both modes (bench_bc.py, warm)")
     args = parser.parse_args()
     demos = fb.collect_demos("hard", episodes=5, seed=0)
     steps_per_mode = 30 * -(-len(demos.states) // BATCH)
@@ -122,17 +117,13 @@ def main() -> None:
         ("autograd + torch.optim.Adam(fused), 1 thread", _autograd_step(demos, args.epochs)),
         ("tutorial: DataLoader, default threads", _tutorial_step(demos, args.epochs)),
     ]
-    matmul, update = _floor(2000)
+    matmul, update = floor_per_step(2000)
     rows += [("floor: the 8 matrix products alone", matmul), ("floor: the fused Adam kernel alone", update),
              ("floor: both", matmul + update)]
     print(f"torch {torch.__version__}; one step = batch {BATCH}; {steps_per_mode} steps per mode at 30 epochs\n")
     print(f"{'':<50} {'ms/step':>8} {'train, both modes (s)':>22}")
     for name, seconds in rows:
         print(f"{name:<50} {seconds * 1e3:8.3f} {2 * steps_per_mode * seconds:22.2f}")
-    best = args.other_seconds + 2 * steps_per_mode * (matmul + update)
-    print(f"\nat the floor, with demos + evaluation at {args.other_seconds:.2f} s, the whole run would take "
-          f"{best:.2f} s: at most {args.tutorial_seconds / best:.1f}x the tutorial loop's "
-          f"{args.tutorial_seconds:.1f} s")
 
 
 if __name__ == "__main__":
