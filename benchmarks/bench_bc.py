@@ -54,6 +54,23 @@ def _fast(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> floa
     return result.mean
 
 
+def tutorial_training(loader, epochs: int):
+    """The notes' training loop: torch.optim.Adam over a DataLoader, autograd, torch's default threads."""
+    import torch
+
+    import flappy as fb
+
+    policy = fb.BCPolicy()
+    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    for _ in range(epochs):
+        for s_batch, a_batch in loader:
+            loss = fb.mse_loss(policy, s_batch, a_batch)
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+    return policy
+
+
 def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
     """The notes' loop, line for line in spirit."""
     import numpy as np
@@ -70,14 +87,7 @@ def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> 
     loader = DataLoader(dataset, batch_size=64, shuffle=True)
     clock["demos"] += time.perf_counter() - start
     start = time.perf_counter()
-    policy = fb.BCPolicy()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
-    for _ in range(epochs):
-        for s_batch, a_batch in loader:
-            loss = fb.mse_loss(policy, s_batch, a_batch)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
+    policy = tutorial_training(loader, epochs)
     clock["train"] += time.perf_counter() - start
     start = time.perf_counter()
     lengths, _ = evaluate_one_at_a_time(policy, difficulty, episodes=eval_episodes, seed=1000)

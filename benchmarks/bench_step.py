@@ -17,6 +17,7 @@ import argparse
 import time
 
 import torch
+from bench_bc import tutorial_training
 from torch.nn import functional as F
 from torch.utils.data import DataLoader, TensorDataset
 
@@ -66,18 +67,9 @@ def _autograd_step(demos, epochs: int) -> float:
 def _tutorial_step(demos, epochs: int) -> float:
     loader = DataLoader(TensorDataset(torch.as_tensor(demos.states), torch.as_tensor(demos.actions)),
                         batch_size=BATCH, shuffle=True)
-    policy = fb.BCPolicy()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
-    steps = 0
     start = time.perf_counter()
-    for _ in range(epochs):
-        for s_batch, a_batch in loader:
-            loss = fb.mse_loss(policy, s_batch, a_batch)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-            steps += 1
-    return (time.perf_counter() - start) / steps
+    tutorial_training(loader, epochs)
+    return (time.perf_counter() - start) / (epochs * len(loader))
 
 
 def floor_per_step(repeats: int) -> tuple[float, float]:
