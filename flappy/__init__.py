@@ -34,7 +34,9 @@ if ENV_ID not in gym.registry:
 
 # Imported on first use, so that `python -m flappy` and the tests of the core do
 # not pay for matplotlib and ipywidgets: fb.plots, fb.scene, fb.widgets, fb.checks.
-_LAZY_MODULES = {"checks", "escape_plots", "exercises", "figures", "plots", "scene", "widgets"}
+_LAZY_MODULES = {
+    "checks", "escape_plots", "exercises", "figures", "frames", "loss_plots", "pd_plots", "plots", "scene", "widgets",
+}
 
 
 def __getattr__(name: str):

@@ -1,11 +1,17 @@
-"""The series' figures: the expert's two branches, BC's averaged plan, the losses and the results.
+"""The trap's figures: the expert's two branches, BC's averaged plan, how episodes end.
 
-Each function takes an optional ``ax``, draws on it (a new figure when None)
-and returns it; none calls ``plt.show()`` or writes a file. The vertical axis
-is always screen ``y`` with 0 at the top, drawn inverted so that up is up (see
-:mod:`flappy.scene`, whose drawing functions are re-exported here). Around a
-double-gap pipe, heights are measured from the centre of its wall, so the upper
-opening is at -75 px and the lower one at +75 px for every pipe.
+Introduced in notebooks 02 and 05. Each function takes an optional ``ax``,
+draws on it (a new figure when None) and returns it; none calls
+``plt.show()`` or writes a file. The vertical axis is always screen ``y`` with
+0 at the top, drawn inverted so that up is up. Around a double-gap pipe,
+heights are measured from the centre of its wall, so the upper opening is at
+-75 px and the lower one at +75 px for every pipe.
+
+Every picture of the series can also be imported from here: this module
+re-exports the drawing pieces of :mod:`flappy.scene`, the frames of
+:mod:`flappy.frames`, the PD response of :mod:`flappy.pd_plots` and the loss
+figures of :mod:`flappy.loss_plots`. The notebooks name the module each
+picture lives in, so that its source is one click away.
 """
 
 from __future__ import annotations
@@ -15,68 +21,53 @@ from collections.abc import Callable
 import numpy as np
 import torch
 from matplotlib.axes import Axes
-from matplotlib.ticker import ScalarFormatter
 from torch import nn
 
 from flappy import physics as ph
 from flappy.data import Demos, commit_mask
 from flappy.evaluate import EvalResult
+from flappy.frames import default_step, episode_frame, frame_caption, plot_frame  # noqa: F401
+from flappy.loss_plots import (  # noqa: F401  (re-exported, see the docstring)
+    LOSS_SHAPES,
+    bimodal_targets,
+    loss_shape,
+    plot_mse_vs_l1,
+    plot_training_curves,
+)
+from flappy.pd_plots import edge_crash, pd_response, plot_pd_response  # noqa: F401
 from flappy.rollout import Episode
-from flappy.scene import (  # noqa: F401  (re-exported: flappy.plots is the one module notebooks need)
+from flappy.scene import (  # noqa: F401
     BC_COLOR,
     CAUSE_WORDS,
+    HALF,
     LOWER_COLOR,
+    MODES,
     UPPER_COLOR,
     busiest_window,
     chunk_at,
-    default_step,
     draw_bird,
     draw_chunks,
     draw_pipe,
     draw_world,
-    edge_crash,
-    episode_frame,
     executed_steps,
-    frame_caption,
+    gap_place,
     is_double,
     new_axes,
-    pd_response,
     pipe_left,
     plan_stride,
-    plot_frame,
-    plot_pd_response,
     plot_pipes,
     plot_receding_horizon,
     plot_scene,
     screen_y_axis,
 )
-from flappy.train import History
 
 Policy = nn.Module | Callable[[np.ndarray], np.ndarray]
-HALF = ph.DOUBLE_GAP_SEPARATION / 2  # a double pipe's openings sit this far above and below its wall's centre
 BEFORE, AFTER = -200.0, 90.0  # the window around a double pipe, world px from its left edge
-MODES = (ph.START_Y - HALF, ph.START_Y + HALF)  # a double pipe's two openings, centred on the screen, px
-
-
 def wall_y_axis(ax: Axes, extent: float = 160.0) -> Axes:
     """Screen y relative to a double pipe's wall centre, with the two openings and the wall named."""
     screen_y_axis(ax, -extent, extent, "screen y from the wall's centre (px)")
     ax.set_yticks([-HALF, 0, HALF], [f"upper gap\n{-HALF:.0f}", "wall\n0", f"lower gap\n{HALF:.0f}"])
     return ax
-
-
-def gap_place(p: float, modes: tuple[float, float]) -> str:
-    """Where a prediction ``p`` (px) lands around two openings centred at ``modes`` (px).
-
-    ``"the upper gap"`` or ``"the lower gap"`` within ``GAP_HALF`` of its centre
-    (the nearer one when both are), ``"the wall"`` strictly between the two
-    openings, else ``"neither gap"`` (outside both).
-    """
-    lo, hi = sorted(modes)
-    near = min((abs(p - lo), "the upper gap"), (abs(p - hi), "the lower gap"))
-    if near[0] <= ph.GAP_HALF:
-        return near[1]
-    return "the wall" if lo < p < hi else "neither gap"
 
 
 def predict(policy: Policy, states: np.ndarray) -> np.ndarray:
@@ -288,152 +279,6 @@ def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes 
     ax.set_xlabel(f"steps ahead in the chunk (dist_to_pipe = {ref[0]:.3f})")
     ax.set_title("Same state, two expert chunks: BC predicts their average")
     ax.legend(loc="upper left", fontsize=9)
-    return ax
-
-
-def bimodal_targets(
-    upper: float = MODES[0], lower: float = MODES[1], weight: float = 0.6, spread: float = 8.0, n: int = 400,
-    seed: int = 0,
-) -> np.ndarray:
-    """``n`` targets (px): a share ``weight`` near ``upper``, the rest near ``lower``, std ``spread``."""
-    rng = np.random.default_rng(seed)
-    k = int(round(weight * n))
-    noise = spread * rng.standard_normal(n)
-    return np.concatenate([upper + noise[:k], lower + noise[k:]])
-
-
-def _minimisers_title(targets: np.ndarray, mean: float, median: float, modes: tuple[float, float] | None) -> str:
-    if modes is None:
-        return "MSE picks the mean, L1 the median"
-    at_mean, at_median = gap_place(mean, modes), gap_place(median, modes)
-    if at_mean == at_median == "the wall":
-        upper = float(np.mean(np.abs(targets - min(modes)) < np.abs(targets - max(modes))))
-        if abs(upper - 0.5) < 0.05:
-            return f"At a {100 * upper:.0f}/{100 * (1 - upper):.0f} split both land in the wall"
-        return "Both MSE's and L1's best guesses land in the wall"
-    if at_mean == at_median:
-        return f"Both MSE's and L1's best guesses land in {at_mean}"
-    if at_mean == "the wall":
-        return f"MSE's best guess lands in the wall; L1's picks {at_median}"
-    return f"MSE's best guess lands in {at_mean}, L1's in {at_median}"
-
-
-def plot_mse_vs_l1(
-    targets: np.ndarray | None = None, ax: Axes | None = None, modes: tuple[float, float] | None = None
-) -> Axes:
-    """MSE and L1 loss of one constant prediction ``p`` over a set of targets, and their minimisers.
-
-    Introduced in notebook 04. ``MSE(p) = mean (a - p)^2`` is smallest at the mean,
-    ``L1(p) = mean |a - p|`` at the median; each curve is scaled to its largest value
-    in view. With two modes, the mean lands between them; the title says where
-    each minimiser lands (:func:`gap_place`): at a 50/50 split the median is in
-    the wall too.
-
-    Args:
-        targets: ``(N,)`` targets in px; by default ``bimodal_targets()``, 60% at the
-            upper opening and 40% at the lower one (the default of
-            :func:`flappy.widgets.bimodal_mse_widget`).
-        modes: the two openings' centres, px, to shade the openings and the wall
-            between; ``MODES`` when ``targets`` is None.
-    """
-    ax = new_axes(ax, (7.0, 4.0))
-    if targets is None:
-        targets, modes = bimodal_targets(), MODES if modes is None else modes
-    targets = np.asarray(targets, dtype=np.float64)
-    p = np.linspace(0, ph.SCREEN_HEIGHT, 449)
-    diff = targets[None, :] - p[:, None]  # (P, N)
-    mse, l1 = np.mean(diff**2, axis=1), np.mean(np.abs(diff), axis=1)
-    if modes is not None:
-        lo, hi = sorted(modes)
-        close = hi - lo < 70  # the two names would overlap: put the lower one lower
-        for centre, name, color, height in ((lo, "upper gap", UPPER_COLOR, 0.6),
-                                            (hi, "lower gap", LOWER_COLOR, 0.52 if close else 0.6)):
-            ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.1)
-            ax.text(centre, height, name, ha="center", fontsize=9, color=color)
-        if hi - lo > ph.GAP_HEIGHT:
-            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color="tab:green", alpha=0.15, label="the wall")
-    counts, edges = np.histogram(targets, bins=np.arange(0, ph.SCREEN_HEIGHT + 1, 4))
-    ax.stairs(0.35 * counts / counts.max(), edges, fill=True, color="grey", alpha=0.6,
-              label="targets (histogram)")
-    ax.plot(p, mse / mse.max(), color="tab:purple", lw=2, label="MSE(p)")
-    ax.plot(p, l1 / l1.max(), color="tab:cyan", lw=2, label="L1(p)")
-    mean, median = float(targets.mean()), float(np.median(targets))
-    ax.axvline(mean, color="tab:purple", ls="--", lw=1.5, label=f"mean = MSE's best p ({mean:.0f})")
-    ax.axvline(median, color="tab:cyan", ls=":", lw=2, label=f"median = L1's best p ({median:.0f})")
-    ax.set_xlim(0, ph.SCREEN_HEIGHT)
-    ax.set_ylim(0, 1.05)
-    ax.set_xlabel("constant prediction p (screen y, px; 0 = top)")
-    ax.set_ylabel("loss (scaled to 1)")
-    ax.set_title(_minimisers_title(targets, mean, median, modes))
-    ax.legend(loc="upper center", fontsize=8, ncol=2, framealpha=0.95)
-    return ax
-
-
-LOSS_SHAPES = ("plateaus", "still falling", "rises", "too short")
-_SHAPE_WORDS = {"plateaus": "plateaus", "still falling": "is still falling", "rises": "rises",
-                "too short": "has too few epochs to tell"}
-
-
-def loss_shape(losses: np.ndarray) -> str:
-    """How a loss curve ``(E,)`` goes, on a log scale: one of ``LOSS_SHAPES``.
-
-    ``"plateaus"``: it falls, at least half of its fall (in log terms) happens in
-    the first fifth of the epochs, and the second half of the epochs adds less
-    than a quarter. ``"still falling"``: it falls, but not like that. ``"rises"``:
-    it ends higher than it starts. ``"too short"``: fewer than 5 epochs.
-    """
-    logs = np.log(np.maximum(np.asarray(losses, dtype=np.float64), 1e-12))
-    if len(logs) < 5:
-        return "too short"
-    fall = logs[0] - logs[-1]
-    if fall <= 0:
-        return "rises"
-    early = logs[0] - logs[max(1, len(logs) // 5)]
-    late = logs[(len(logs) - 1) // 2] - logs[-1]
-    return "plateaus" if early >= 0.5 * fall and late < 0.25 * fall else "still falling"
-
-
-def _training_title(histories: dict[str, History]) -> str:
-    shapes = {name: loss_shape(h.losses) for name, h in histories.items()}
-    if len(histories) == 1:
-        history, shape = next(iter(histories.values())), next(iter(shapes.values()))
-        return {
-            "plateaus": "The loss falls fast, then plateaus",
-            "still falling": f"The loss is still falling after {len(history.losses)} epochs",
-            "rises": "The loss rises: training diverges",
-            "too short": f"The loss over {len(history.losses)} epochs: too few to see a trend",
-        }[shape]
-    finals = {name: h.final_loss for name, h in histories.items()}
-    if set(shapes.values()) == {"plateaus"}:
-        if {"easy", "hard"} <= set(histories):
-            if finals["hard"] <= finals["easy"]:
-                return "Both modes train smoothly: the loss does not warn that hard mode will crash"
-            return "Both modes plateau; hard mode's loss ends higher than easy mode's"
-        return "Every run's loss falls fast, then plateaus"
-    return "; ".join(f"{name}: the loss {_SHAPE_WORDS[shape]}" for name, shape in shapes.items())
-
-
-def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) -> Axes:
-    """The mean training loss of every epoch, one curve per run, on a log scale.
-
-    Introduced in notebook 04. The title says how the curves go (:func:`loss_shape`);
-    for an ``"easy"`` and a ``"hard"`` run that both plateau, with hard ending no
-    higher, it says that the loss gives no warning of hard mode's crashes.
-
-    Args:
-        histories: name -> :class:`~flappy.train.History`.
-    """
-    ax = new_axes(ax, (6.0, 4.0))
-    for name, history in histories.items():
-        epochs = np.arange(1, len(history.losses) + 1)
-        ax.plot(epochs, history.losses, "o-", ms=3, lw=1.5, label=f"{name} (final {history.final_loss:.4f})")
-    ax.set_yscale("log")
-    ax.yaxis.set_major_formatter(ScalarFormatter())
-    ax.yaxis.set_minor_formatter(ScalarFormatter())
-    ax.set_xlabel("epoch")
-    ax.set_ylabel("MSE training loss")
-    ax.set_title(_training_title(histories), fontsize=11)
-    ax.legend(fontsize=9)
     return ax
 
 

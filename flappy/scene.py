@@ -1,12 +1,15 @@
 """Drawing the world: pipes, the bird, its path and its plans.
 
-Introduced in notebook 01; :mod:`flappy.plots` builds on these pieces and
-re-exports them. One convention in every picture: the vertical axis is the
+Introduced in notebook 01; :mod:`flappy.plots`, :mod:`flappy.frames` and
+:mod:`flappy.pd_plots` build on these pieces, and ``flappy.plots`` re-exports
+them. One convention in every picture: the vertical axis is the
 screen's ``y`` in pixels, 0 at the top, drawn inverted so that up on the screen
 is up on the page. Horizontally a picture is in *world* coordinates, where the
 pipes stand still (pipe ``k``'s left edge at ``880 + 200 k`` px) and the bird
 moves right 3 px a step (``episode.world_x()``), or in *screen* coordinates,
-where the bird stays at ``x = 80`` px, as in the game.
+where the bird stays at ``x = 80`` px, as in the game. Around a double pipe,
+heights are measured from the centre of its wall (``HALF``): the upper
+opening at -75 px, the lower one at +75 px.
 """
 
 from __future__ import annotations
@@ -19,7 +22,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
 
 from flappy import physics as ph
-from flappy.env import BIRD_YELLOW, PIPE_GREEN, SKY, FlappyBirdVectorEnv, render_frame
+from flappy.env import BIRD_YELLOW, PIPE_GREEN, SKY, FlappyBirdVectorEnv
 from flappy.rollout import Episode
 
 PIPE_COLOR, SKY_COLOR, BIRD_COLOR = (tuple(c / 255) for c in (PIPE_GREEN, SKY, BIRD_YELLOW))
@@ -28,9 +31,8 @@ BC_COLOR = "tab:red"
 Y_LABEL = "screen y (px, 0 = top)"
 CAUSE_WORDS = {"ceiling": "into the ceiling", "floor": "into the floor", "pipe": "into a pipe",
                "between_gaps": "into the wall between the two gaps"}
-_EXECUTED, _DISCARDED, _EXPERT_PLAN, _TRAIL = (
-    np.array(c, dtype=np.uint8) for c in ((220, 30, 30), (240, 160, 160), (30, 70, 200), (255, 255, 255))
-)
+HALF = ph.DOUBLE_GAP_SEPARATION / 2  # a double pipe's openings sit this far above and below its wall's centre
+MODES = (ph.START_Y - HALF, ph.START_Y + HALF)  # a double pipe's two openings, centred on the screen, px
 
 
 def new_axes(ax: Axes | None, figsize: tuple[float, float] = (8.0, 4.5)) -> Axes:
@@ -45,6 +47,20 @@ def screen_y_axis(ax: Axes, top: float = 0.0, bottom: float = ph.SCREEN_HEIGHT, 
     ax.set_ylim(bottom, top)
     ax.set_ylabel(label)
     return ax
+
+
+def gap_place(p: float, modes: tuple[float, float]) -> str:
+    """Where a prediction ``p`` (px) lands around two openings centred at ``modes`` (px).
+
+    ``"the upper gap"`` or ``"the lower gap"`` within ``GAP_HALF`` of its centre
+    (the nearer one when both are), ``"the wall"`` strictly between the two
+    openings, else ``"neither gap"`` (outside both).
+    """
+    lo, hi = sorted(modes)
+    near = min((abs(p - lo), "the upper gap"), (abs(p - hi), "the lower gap"))
+    if near[0] <= ph.GAP_HALF:
+        return near[1]
+    return "the wall" if lo < p < hi else "neither gap"
 
 
 def pipe_left(k: int) -> float:
@@ -169,91 +185,6 @@ def plot_pipes(difficulty: str, seed: int = 0, num_pipes: int = 10, ax: Axes | N
     return ax
 
 
-def default_step(episode: Episode) -> int:
-    """The step whose frame shows the lesson: where the episode player opens.
-
-    A policy that crashed: its last query at least 12 steps before the crash,
-    when its plan runs into what it will hit. The hard-mode expert: 8 steps
-    after its first coin flip, when its plan has turned to one gap. Otherwise
-    the step at which the first pipe is 200 px ahead of the bird.
-    """
-    if len(episode.chunks) and episode.crash_cause is not None:
-        early = episode.chunk_steps[episode.chunk_steps <= episode.length - 12]
-        return int(early[-1]) if len(early) else max(0, episode.length - 12)
-    if episode.commitment is not None and np.any(episode.commitment >= 0):
-        return min(int(np.argmax(episode.commitment >= 0)) + 8, episode.length)
-    return min(episode.length, (ph.FIRST_PIPE_X - ph.BIRD_X - 200) // ph.PIPE_SPEED)
-
-
-def _stamp(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray, radius: int = 3) -> None:
-    """Paint discs of ``radius`` px centred at ``(xs, ys)`` into ``frame``, in place, clipped to it."""
-    dy, dx = np.nonzero(np.hypot(*np.ogrid[-radius : radius + 1, -radius : radius + 1]) <= radius)
-    rows = (np.round(ys)[:, None] + dy - radius).astype(int).ravel()
-    cols = (np.round(xs)[:, None] + dx - radius).astype(int).ravel()
-    keep = (rows >= 0) & (rows < frame.shape[0]) & (cols >= 0) & (cols < frame.shape[1])
-    frame[rows[keep], cols[keep]] = color
-
-
-def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
-    """The game's frame at step ``t`` with the plan drawn on it: ``(448, 800, 3)`` uint8.
-
-    Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`). A
-    policy's frame shows the chunk it is playing: the targets it will execute
-    red, those it will discard pale. The expert's frame shows its next 20
-    targets in blue: the chunk a policy learns there. White: the last ``trail`` positions.
-    """
-    t = int(np.clip(t, 0, episode.length))
-    frame = render_frame(float(episode.bird_y[t]), episode.gaps, t)
-    past = np.arange(max(0, t - trail), t)
-    _stamp(frame, ph.BIRD_X - ph.PIPE_SPEED * (t - past), episode.bird_y[past], _TRAIL, radius=1)
-    if chunk_at(episode, t) is None:
-        plan = episode.actions[t : t + 20]
-        _stamp(frame, ph.BIRD_X + ph.PIPE_SPEED * np.arange(len(plan)), plan * ph.SCREEN_HEIGHT, _EXPERT_PLAN)
-        return frame
-    made, chunk = chunk_at(episode, t)
-    j = np.arange(len(chunk))
-    xs, ys, ahead = ph.BIRD_X + ph.PIPE_SPEED * (made + j - t), chunk * ph.SCREEN_HEIGHT, j >= t - made
-    played = j < executed_steps(episode)
-    _stamp(frame, xs[ahead & ~played], ys[ahead & ~played], _DISCARDED)
-    _stamp(frame, xs[ahead & played], ys[ahead & played], _EXECUTED)
-    return frame
-
-
-def frame_caption(episode: Episode, t: int) -> str:
-    """One line on what the frame of step ``t`` shows: the player's caption and the static frame's title."""
-    t = int(np.clip(t, 0, episode.length))
-    end = f"crashes ({episode.crash_cause}) at step {episode.length}" if episode.crash_cause else "no crash"
-    if len(episode.chunks):
-        plan = f"red: the {executed_steps(episode)} targets it will execute; pale: planned, then discarded"
-    else:
-        plan = "blue: the expert's next 20 targets"
-        if episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
-            plan += ", committed to the " + ("upper" if episode.commitment[t] == 0 else "lower") + " gap"
-    return f"step {t}/{episode.length}, {end}. {plan}"
-
-
-def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -> Axes:
-    """The frame of :func:`episode_frame`: the static picture of the episode player.
-
-    Introduced in notebook 05. ``t=None`` picks :func:`default_step`, the frame the player opens on.
-    """
-    ax = new_axes(ax, (8.0, 4.8))
-    t = default_step(episode) if t is None else int(t)
-    ax.imshow(episode_frame(episode, t), extent=(0, ph.SCREEN_WIDTH, ph.SCREEN_HEIGHT, 0))
-    ax.set_xlabel("screen x (px)")
-    ax.set_ylabel(Y_LABEL)
-    if len(episode.chunks) and episode.crash_cause and t >= episode.length - episode.chunks.shape[1]:
-        headline = f"Its plan runs {CAUSE_WORDS[episode.crash_cause]}"
-    elif episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
-        headline = f"The expert has picked the {('upper', 'lower')[episode.commitment[t]]} gap"
-    else:
-        headline = f"Step {t}"
-    ax.set_title(headline, pad=16)
-    ax.text(0.5, 1.01, frame_caption(episode, t), ha="center", va="bottom", fontsize=8,
-            transform=ax.transAxes)
-    return ax
-
-
 def busiest_window(episode: Episode, steps: int = 90) -> tuple[int, int]:
     """The ``(start, stop)`` steps of the ``steps``-long stretch in which the bird climbs or dives most."""
     steps = min(steps, episode.length)
@@ -322,110 +253,3 @@ def plot_receding_horizon(
               title=f"dots: target heights{alternate}", title_fontsize=8, loc="best", fontsize=8, framealpha=0.9)
     return ax
 
-
-def pd_response(
-    target: float, start_y: float = ph.START_Y, steps: int = 90, kp: float = ph.KP, kd: float = ph.KD
-) -> tuple[np.ndarray, np.ndarray]:
-    """Simulate the bird from rest at ``start_y`` holding one ``target`` for ``steps`` steps.
-
-    :func:`flappy.physics.step_bird`, with the gains as arguments.
-
-    Returns:
-        ``y (steps + 1,)`` px and ``velocity (steps + 1,)`` px/step, from step 0.
-    """
-    y, v = np.zeros(steps + 1), np.zeros(steps + 1)
-    y[0] = start_y
-    for t in range(steps):
-        y1, v1 = ph.step_bird(y[t : t + 1], v[t : t + 1], np.array([target]), kp, kd)
-        y[t + 1], v[t + 1] = y1[0], v1[0]
-    return y, v
-
-
-def edge_crash(y: np.ndarray) -> tuple[int, str] | None:
-    """The first step at which the bird's edge touches the top or bottom, and which: ``(t, "ceiling")``.
-
-    The rule of :func:`flappy.physics.crash_cause`: the ceiling when ``y - BIRD_RADIUS <= 0``, the floor when
-    ``y + BIRD_RADIUS >= SCREEN_HEIGHT``. None if the bird of heights ``y (T,)`` px never touches either.
-    """
-    ceiling, floor = y - ph.BIRD_RADIUS <= 0, y + ph.BIRD_RADIUS >= ph.SCREEN_HEIGHT
-    hit = np.flatnonzero(ceiling | floor)
-    return None if len(hit) == 0 else (int(hit[0]), "ceiling" if ceiling[hit[0]] else "floor")
-
-
-def _draw_crash(ax: Axes, y: np.ndarray, crash: tuple[int, str] | None, color: str, ms: float) -> np.ndarray:
-    """Mark the crash with an x and return ``y`` up to it: the bird stops there."""
-    if crash is None:
-        return y
-    t, where = crash
-    ax.axhspan(*((0, ph.BIRD_RADIUS) if where == "ceiling" else (ph.SCREEN_HEIGHT - ph.BIRD_RADIUS,
-                                                                    ph.SCREEN_HEIGHT)), color="0.3", alpha=0.15)
-    ax.plot(t, y[t], "x", color=color, ms=ms, mew=2.5, zorder=5)
-    return y[: t + 1]
-
-
-def _crash_words(y: np.ndarray, goal: float, start_y: float, crash: tuple[int, str]) -> str:
-    """``overshoots into the ceiling``, ``swings back into the floor`` or ``flies into the floor``."""
-    t, where = crash
-    up = goal < start_y
-    passed = bool(np.any(y[: t + 1] < goal) if up else np.any(y[: t + 1] > goal))
-    if not passed:
-        return f"flies into the {where}"
-    return f"overshoots into the {where}" if (where == "ceiling") == up else f"swings back into the {where}"
-
-
-def plot_pd_response(target: float = 0.25, kp: float = ph.KP, kd: float = ph.KD, start_y: float = ph.START_Y,
-                     steps: int = 80, reference_kd: float | None = 0.0, ax: Axes | None = None) -> Axes:
-    """The PD controller's step response: the target jumps at step 0 and the bird follows, with momentum.
-
-    Introduced in notebook 01 (and drawn by :func:`flappy.widgets.pd_controller_widget`).
-    The dashed grey curve is the same jump with ``kd = reference_kd`` (no damping
-    by default): it overshoots and rings, which is what the ``kd`` term prevents.
-    A curve stops with an x where the bird's edge touches the ceiling or the
-    floor (:func:`edge_crash`): the episode would end there.
-
-    Args:
-        target: the new target as a fraction of the screen height (0 is the top).
-        kp, kd: the gains (the environment's are 3.5 and 1.2). start_y: px, at rest before the jump.
-        reference_kd: the comparison curve's ``kd``; None leaves it out.
-    """
-    ax = new_axes(ax, (7.5, 4.0))
-    t, goal = np.arange(steps + 1), target * ph.SCREEN_HEIGHT
-    y, _ = pd_response(target, start_y, steps, kp, kd)
-    crash = edge_crash(y)
-    shown = [_draw_crash(ax, y, crash, "tab:purple", 11), np.array([goal, start_y])]
-    if reference_kd is not None and reference_kd != kd:
-        reference = pd_response(target, start_y, steps, kp, reference_kd)[0]
-        reference_crash = edge_crash(reference)
-        label = f"same jump with kd = {reference_kd:g}"
-        if reference_crash is not None:
-            label += f": crashes into the {reference_crash[1]} at step {reference_crash[0]}"
-        shown.append(_draw_crash(ax, reference, reference_crash, "grey", 9))
-        ax.plot(t[: len(shown[-1])], shown[-1], "--", color="grey", lw=1.2, label=label)
-    ax.step([-10, 0, steps], [start_y, goal, goal], where="post", color="black", lw=1, ls=":", label="target")
-    ax.plot(np.r_[-10, t[: len(shown[0])]], np.r_[start_y, shown[0]], color="tab:purple", lw=2.5,
-            label=f"bird, kp {kp:g}, kd {kd:g}")
-    up = goal < start_y
-    if crash is not None:
-        gains = "Without the brake (kd = 0)" if kd == 0 else f"With kp {kp:g} and kd {kd:g}"
-        ax.plot([], [], "x", color="tab:purple", ms=9, mew=2.5, label=f"crash: its edge touches the {crash[1]}")
-        ax.set_title(f"{gains} the bird {_crash_words(y, goal, start_y, crash)} at step {crash[0]}")
-    else:
-        off = np.flatnonzero(np.abs(y - goal) > 5.0)  # steps still more than 5 px away
-        settle = int(off[-1]) + 1 if len(off) else 0
-        overshoot = float(np.max(goal - y) if up else np.max(y - goal))
-        if settle > steps:
-            ax.set_title(f"Still not within 5 px of the target after {steps} steps")
-        else:
-            ax.axvline(settle, color="tab:purple", lw=0.8, ls="-.", label=f"settled: within 5 px from step {settle}")
-            scroll = f"{ph.PIPE_SPEED * settle} px of pipe scroll at {ph.PIPE_SPEED} px/step"
-            ax.set_title(f"Momentum: the bird overshoots by {overshoot:.0f} px, settles after {settle} steps"
-                         if overshoot > 5.0 else
-                         f"No jumps: the bird eases onto its target in {settle} steps\n({scroll})")
-    ax.title.set_fontsize(11)
-    every = np.concatenate(shown)
-    pad = 0.08 * max(np.ptp(every), 20.0)
-    screen_y_axis(ax, max(0.0, every.min() - pad), min(float(ph.SCREEN_HEIGHT), every.max() + pad))
-    ax.set_xlim(-10, steps)
-    ax.set_xlabel("steps after the target changed")
-    ax.legend(loc="lower right" if up else "upper right", fontsize=9, framealpha=0.95)
-    return ax

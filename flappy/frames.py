@@ -1,0 +1,106 @@
+"""The episode player's frames: the game's picture at one step, with the plan on it.
+
+Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`);
+:func:`plot_frame` is the player's static picture, so that a reader of the
+committed notebook sees the same frame the widget opens on.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from flappy import physics as ph
+from flappy.env import render_frame
+from flappy.rollout import Episode
+from flappy.scene import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes
+
+# RGB of the plan painted on a frame: executed targets, discarded ones, the expert's, the path flown
+_EXECUTED, _DISCARDED, _EXPERT_PLAN, _TRAIL = (
+    np.array(c, dtype=np.uint8) for c in ((220, 30, 30), (240, 160, 160), (30, 70, 200), (255, 255, 255))
+)
+
+
+def default_step(episode: Episode) -> int:
+    """The step whose frame shows the lesson: where the episode player opens.
+
+    A policy that crashed: its last query at least 12 steps before the crash,
+    when its plan runs into what it will hit. The hard-mode expert: 8 steps
+    after its first coin flip, when its plan has turned to one gap. Otherwise
+    the step at which the first pipe is 200 px ahead of the bird.
+    """
+    if len(episode.chunks) and episode.crash_cause is not None:
+        early = episode.chunk_steps[episode.chunk_steps <= episode.length - 12]
+        return int(early[-1]) if len(early) else max(0, episode.length - 12)
+    if episode.commitment is not None and np.any(episode.commitment >= 0):
+        return min(int(np.argmax(episode.commitment >= 0)) + 8, episode.length)
+    return min(episode.length, (ph.FIRST_PIPE_X - ph.BIRD_X - 200) // ph.PIPE_SPEED)
+
+
+def _stamp(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray, radius: int = 3) -> None:
+    """Paint discs of ``radius`` px centred at ``(xs, ys)`` into ``frame``, in place, clipped to it."""
+    dy, dx = np.nonzero(np.hypot(*np.ogrid[-radius : radius + 1, -radius : radius + 1]) <= radius)
+    rows = (np.round(ys)[:, None] + dy - radius).astype(int).ravel()
+    cols = (np.round(xs)[:, None] + dx - radius).astype(int).ravel()
+    keep = (rows >= 0) & (rows < frame.shape[0]) & (cols >= 0) & (cols < frame.shape[1])
+    frame[rows[keep], cols[keep]] = color
+
+
+def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
+    """The game's frame at step ``t`` with the plan drawn on it: ``(448, 800, 3)`` uint8.
+
+    Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`). A
+    policy's frame shows the chunk it is playing: the targets it will execute
+    red, those it will discard pale. The expert's frame shows its next 20
+    targets in blue: the chunk a policy learns there. White: the last ``trail`` positions.
+    """
+    t = int(np.clip(t, 0, episode.length))
+    frame = render_frame(float(episode.bird_y[t]), episode.gaps, t)
+    past = np.arange(max(0, t - trail), t)
+    _stamp(frame, ph.BIRD_X - ph.PIPE_SPEED * (t - past), episode.bird_y[past], _TRAIL, radius=1)
+    if chunk_at(episode, t) is None:
+        plan = episode.actions[t : t + 20]
+        _stamp(frame, ph.BIRD_X + ph.PIPE_SPEED * np.arange(len(plan)), plan * ph.SCREEN_HEIGHT, _EXPERT_PLAN)
+        return frame
+    made, chunk = chunk_at(episode, t)
+    j = np.arange(len(chunk))
+    xs, ys, ahead = ph.BIRD_X + ph.PIPE_SPEED * (made + j - t), chunk * ph.SCREEN_HEIGHT, j >= t - made
+    played = j < executed_steps(episode)
+    _stamp(frame, xs[ahead & ~played], ys[ahead & ~played], _DISCARDED)
+    _stamp(frame, xs[ahead & played], ys[ahead & played], _EXECUTED)
+    return frame
+
+
+def frame_caption(episode: Episode, t: int) -> str:
+    """One line on what the frame of step ``t`` shows: the player's caption and the static frame's title."""
+    t = int(np.clip(t, 0, episode.length))
+    end = f"crashes ({episode.crash_cause}) at step {episode.length}" if episode.crash_cause else "no crash"
+    if len(episode.chunks):
+        plan = f"red: the {executed_steps(episode)} targets it will execute; pale: planned, then discarded"
+    else:
+        plan = "blue: the expert's next 20 targets"
+        if episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
+            plan += ", committed to the " + ("upper" if episode.commitment[t] == 0 else "lower") + " gap"
+    return f"step {t}/{episode.length}, {end}. {plan}"
+
+
+def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -> Axes:
+    """The frame of :func:`episode_frame`: the static picture of the episode player.
+
+    Introduced in notebook 05. ``t=None`` picks :func:`default_step`, the frame the player opens on.
+    """
+    ax = new_axes(ax, (8.0, 4.8))
+    t = default_step(episode) if t is None else int(t)
+    ax.imshow(episode_frame(episode, t), extent=(0, ph.SCREEN_WIDTH, ph.SCREEN_HEIGHT, 0))
+    ax.set_xlabel("screen x (px)")
+    ax.set_ylabel(Y_LABEL)
+    if len(episode.chunks) and episode.crash_cause and t >= episode.length - episode.chunks.shape[1]:
+        headline = f"Its plan runs {CAUSE_WORDS[episode.crash_cause]}"
+    elif episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
+        headline = f"The expert has picked the {('upper', 'lower')[episode.commitment[t]]} gap"
+    else:
+        headline = f"Step {t}"
+    ax.set_title(headline, pad=16)
+    ax.text(0.5, 1.01, frame_caption(episode, t), ha="center", va="bottom", fontsize=8,
+            transform=ax.transAxes)
+    return ax

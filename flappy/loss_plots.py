@@ -1,0 +1,165 @@
+"""The figures of notebook 04, the MSE loss: where MSE's and L1's best guesses land, and how training goes.
+
+Introduced in notebook 04 (the first also drawn by :func:`flappy.widgets.bimodal_mse_widget`).
+Targets and predictions are screen heights in px; two modes are the centres
+of a double pipe's openings (``MODES``), and :func:`flappy.scene.gap_place`
+names where a guess lands: one of the gaps, or the wall between them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.ticker import ScalarFormatter
+
+from flappy import physics as ph
+from flappy.scene import LOWER_COLOR, MODES, UPPER_COLOR, gap_place, new_axes
+from flappy.train import History
+
+
+def bimodal_targets(
+    upper: float = MODES[0], lower: float = MODES[1], weight: float = 0.6, spread: float = 8.0, n: int = 400,
+    seed: int = 0,
+) -> np.ndarray:
+    """``n`` targets (px): a share ``weight`` near ``upper``, the rest near ``lower``, std ``spread``."""
+    rng = np.random.default_rng(seed)
+    k = int(round(weight * n))
+    noise = spread * rng.standard_normal(n)
+    return np.concatenate([upper + noise[:k], lower + noise[k:]])
+
+
+def _minimisers_title(targets: np.ndarray, mean: float, median: float, modes: tuple[float, float] | None) -> str:
+    if modes is None:
+        return "MSE picks the mean, L1 the median"
+    at_mean, at_median = gap_place(mean, modes), gap_place(median, modes)
+    if at_mean == at_median == "the wall":
+        upper = float(np.mean(np.abs(targets - min(modes)) < np.abs(targets - max(modes))))
+        if abs(upper - 0.5) < 0.05:
+            return f"At a {100 * upper:.0f}/{100 * (1 - upper):.0f} split both land in the wall"
+        return "Both MSE's and L1's best guesses land in the wall"
+    if at_mean == at_median:
+        return f"Both MSE's and L1's best guesses land in {at_mean}"
+    if at_mean == "the wall":
+        return f"MSE's best guess lands in the wall; L1's picks {at_median}"
+    return f"MSE's best guess lands in {at_mean}, L1's in {at_median}"
+
+
+def plot_mse_vs_l1(
+    targets: np.ndarray | None = None, ax: Axes | None = None, modes: tuple[float, float] | None = None
+) -> Axes:
+    """MSE and L1 loss of one constant prediction ``p`` over a set of targets, and their minimisers.
+
+    Introduced in notebook 04. ``MSE(p) = mean (a - p)^2`` is smallest at the mean,
+    ``L1(p) = mean |a - p|`` at the median; each curve is scaled to its largest value
+    in view. With two modes, the mean lands between them; the title says where
+    each minimiser lands (:func:`gap_place`): at a 50/50 split the median is in
+    the wall too.
+
+    Args:
+        targets: ``(N,)`` targets in px; by default ``bimodal_targets()``, 60% at the
+            upper opening and 40% at the lower one (the default of
+            :func:`flappy.widgets.bimodal_mse_widget`).
+        modes: the two openings' centres, px, to shade the openings and the wall
+            between; ``MODES`` when ``targets`` is None.
+    """
+    ax = new_axes(ax, (7.0, 4.0))
+    if targets is None:
+        targets, modes = bimodal_targets(), MODES if modes is None else modes
+    targets = np.asarray(targets, dtype=np.float64)
+    p = np.linspace(0, ph.SCREEN_HEIGHT, 449)
+    diff = targets[None, :] - p[:, None]  # (P, N)
+    mse, l1 = np.mean(diff**2, axis=1), np.mean(np.abs(diff), axis=1)
+    if modes is not None:
+        lo, hi = sorted(modes)
+        close = hi - lo < 70  # the two names would overlap: put the lower one lower
+        for centre, name, color, height in ((lo, "upper gap", UPPER_COLOR, 0.6),
+                                            (hi, "lower gap", LOWER_COLOR, 0.52 if close else 0.6)):
+            ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.1)
+            ax.text(centre, height, name, ha="center", fontsize=9, color=color)
+        if hi - lo > ph.GAP_HEIGHT:
+            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color="tab:green", alpha=0.15, label="the wall")
+    counts, edges = np.histogram(targets, bins=np.arange(0, ph.SCREEN_HEIGHT + 1, 4))
+    ax.stairs(0.35 * counts / counts.max(), edges, fill=True, color="grey", alpha=0.6,
+              label="targets (histogram)")
+    ax.plot(p, mse / mse.max(), color="tab:purple", lw=2, label="MSE(p)")
+    ax.plot(p, l1 / l1.max(), color="tab:cyan", lw=2, label="L1(p)")
+    mean, median = float(targets.mean()), float(np.median(targets))
+    ax.axvline(mean, color="tab:purple", ls="--", lw=1.5, label=f"mean = MSE's best p ({mean:.0f})")
+    ax.axvline(median, color="tab:cyan", ls=":", lw=2, label=f"median = L1's best p ({median:.0f})")
+    ax.set_xlim(0, ph.SCREEN_HEIGHT)
+    ax.set_ylim(0, 1.05)
+    ax.set_xlabel("constant prediction p (screen y, px; 0 = top)")
+    ax.set_ylabel("loss (scaled to 1)")
+    ax.set_title(_minimisers_title(targets, mean, median, modes))
+    ax.legend(loc="upper center", fontsize=8, ncol=2, framealpha=0.95)
+    return ax
+
+
+LOSS_SHAPES = ("plateaus", "still falling", "rises", "too short")
+
+
+_SHAPE_WORDS = {"plateaus": "plateaus", "still falling": "is still falling", "rises": "rises",
+                "too short": "has too few epochs to tell"}
+
+
+def loss_shape(losses: np.ndarray) -> str:
+    """How a loss curve ``(E,)`` goes, on a log scale: one of ``LOSS_SHAPES``.
+
+    ``"plateaus"``: it falls, at least half of its fall (in log terms) happens in
+    the first fifth of the epochs, and the second half of the epochs adds less
+    than a quarter. ``"still falling"``: it falls, but not like that. ``"rises"``:
+    it ends higher than it starts. ``"too short"``: fewer than 5 epochs.
+    """
+    logs = np.log(np.maximum(np.asarray(losses, dtype=np.float64), 1e-12))
+    if len(logs) < 5:
+        return "too short"
+    fall = logs[0] - logs[-1]
+    if fall <= 0:
+        return "rises"
+    early = logs[0] - logs[max(1, len(logs) // 5)]
+    late = logs[(len(logs) - 1) // 2] - logs[-1]
+    return "plateaus" if early >= 0.5 * fall and late < 0.25 * fall else "still falling"
+
+
+def _training_title(histories: dict[str, History]) -> str:
+    shapes = {name: loss_shape(h.losses) for name, h in histories.items()}
+    if len(histories) == 1:
+        history, shape = next(iter(histories.values())), next(iter(shapes.values()))
+        return {
+            "plateaus": "The loss falls fast, then plateaus",
+            "still falling": f"The loss is still falling after {len(history.losses)} epochs",
+            "rises": "The loss rises: training diverges",
+            "too short": f"The loss over {len(history.losses)} epochs: too few to see a trend",
+        }[shape]
+    finals = {name: h.final_loss for name, h in histories.items()}
+    if set(shapes.values()) == {"plateaus"}:
+        if {"easy", "hard"} <= set(histories):
+            if finals["hard"] <= finals["easy"]:
+                return "Both modes train smoothly: the loss does not warn that hard mode will crash"
+            return "Both modes plateau; hard mode's loss ends higher than easy mode's"
+        return "Every run's loss falls fast, then plateaus"
+    return "; ".join(f"{name}: the loss {_SHAPE_WORDS[shape]}" for name, shape in shapes.items())
+
+
+def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) -> Axes:
+    """The mean training loss of every epoch, one curve per run, on a log scale.
+
+    Introduced in notebook 04. The title says how the curves go (:func:`loss_shape`);
+    for an ``"easy"`` and a ``"hard"`` run that both plateau, with hard ending no
+    higher, it says that the loss gives no warning of hard mode's crashes.
+
+    Args:
+        histories: name -> :class:`~flappy.train.History`.
+    """
+    ax = new_axes(ax, (6.0, 4.0))
+    for name, history in histories.items():
+        epochs = np.arange(1, len(history.losses) + 1)
+        ax.plot(epochs, history.losses, "o-", ms=3, lw=1.5, label=f"{name} (final {history.final_loss:.4f})")
+    ax.set_yscale("log")
+    ax.yaxis.set_major_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_formatter(ScalarFormatter())
+    ax.set_xlabel("epoch")
+    ax.set_ylabel("MSE training loss")
+    ax.set_title(_training_title(histories), fontsize=11)
+    ax.legend(fontsize=9)
+    return ax
