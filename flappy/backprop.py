@@ -5,7 +5,7 @@ own ``BCPolicy`` with ``mse_loss``: the lecturer's retrain. For a net this
 small, autograd's bookkeeping costs about as much as the arithmetic, so the
 gradient is computed here with the same ATen kernels autograd calls, in the
 same order. The result is bitwise what ``loss.backward()`` gives
-(``tests/test_bc.py`` holds the two equal over whole trainings), so no number
+(``tests/test_train_fast_path.py`` holds the two equal over whole trainings), so no number
 in the series depends on which path ran.
 
 The chain rule, layer by layer, for ``y = sigmoid(W3 relu(W2 relu(W1 s + b1) + b2) + b3)``
@@ -41,34 +41,59 @@ _LAYOUT = (nn.Linear, nn.ReLU, nn.Linear, nn.ReLU, nn.Linear, nn.Sigmoid)
 GradientFn = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 
 
-def _has_hooks(module: nn.Module) -> bool:
+# The methods the hand-written pass stands in for, as torch defines them: a
+# patched class (nn.Linear.forward = ...) no longer has them.
+_STOCK_METHODS = {cls: cls.forward for cls in set(_LAYOUT) | {nn.Sequential}}
+_STOCK_METHODS[BCPolicy] = BCPolicy.forward
+
+
+def _customised(module: nn.Module) -> bool:
+    """Whether ``module`` runs anything but its class's stock forward: hooks or a patched ``forward``."""
     return bool(
         module._forward_hooks
         or module._forward_pre_hooks
         or module._backward_hooks
         or getattr(module, "_backward_pre_hooks", None)
+        or "forward" in module.__dict__
+        or type(module).forward is not _STOCK_METHODS.get(type(module))
     )
 
 
-def applies(policy: nn.Module, loss_fn: Callable) -> bool:
-    """Whether ``policy`` and ``loss_fn`` are exactly the series' BCPolicy and mse_loss.
+def _global_hooks() -> bool:
+    module = nn.modules.module
+    names = ("_global_forward_pre_hooks", "_global_forward_hooks", "_global_backward_pre_hooks",
+             "_global_backward_hooks")
+    return any(getattr(module, name, None) for name in names)
 
-    Subclasses, other layers, hooks, frozen or non-float32 parameters and a
-    patched ``forward`` all fall back to autograd.
+
+def _parameter_hooks(p: torch.Tensor) -> bool:
+    return bool(getattr(p, "_backward_hooks", None) or getattr(p, "_post_accumulate_grad_hooks", None))
+
+
+def applies(policy: nn.Module, loss_fn: Callable) -> bool:
+    """Whether ``policy`` and ``loss_fn`` are exactly the series' BCPolicy and mse_loss, as torch defines them.
+
+    Anything else goes through autograd: subclasses, other layers, module or
+    parameter hooks (global ones too), a patched ``forward`` (on the policy, a
+    layer or a layer's class), frozen, shared or non-float32 parameters, hidden
+    layers of width 1 (where autograd's bias gradient takes another kernel),
+    and calls under ``torch.no_grad()`` (which autograd refuses, as it should).
     """
-    if loss_fn is not mse_loss or type(policy) is not BCPolicy or "forward" in policy.__dict__:
+    if loss_fn is not mse_loss or type(policy) is not BCPolicy or not torch.is_grad_enabled():
         return False
     net = getattr(policy, "net", None)
     if type(net) is not nn.Sequential or tuple(type(m) for m in net) != _LAYOUT:
         return False
-    if any(_has_hooks(m) for m in policy.modules()) or nn.modules.module._global_forward_hooks:
+    if any(_customised(m) for m in policy.modules()) or _global_hooks():
         return False
     params = list(policy.parameters())
     linears = [m for m in net if isinstance(m, nn.Linear)]
     return (
-        len(params) == 6
+        len(params) == 6  # fewer when two layers share a weight
         and all(m.bias is not None for m in linears)
+        and all(m.out_features > 1 for m in linears[:2])
         and all(p.requires_grad and p.dtype == torch.float32 and p.device.type == "cpu" for p in params)
+        and not any(_parameter_hooks(p) for p in params)
     )
 
 

@@ -129,8 +129,22 @@ def _check_loss(loss: object, loss_fn: LossFn) -> torch.Tensor:
 
 
 def _fused_adam_kernel() -> Callable | None:
-    """torch's fused Adam kernel, private API (None where this torch has none)."""
-    return getattr(torch, "_fused_adam_", None)
+    """torch's fused Adam kernel (private API), if this torch has one that takes our call."""
+    kernel = getattr(torch, "_fused_adam_", None)
+    if kernel is None:
+        return None
+    probe = [torch.zeros(1)]
+    try:  # a moved signature fails while parsing the arguments, before any update
+        _call_fused_adam(kernel, probe, [torch.zeros(1)], [torch.zeros(1)], [torch.zeros(1)], [torch.ones(())],
+                         lr=1e-3, betas=(0.9, 0.999), eps=1e-8)
+    except (TypeError, RuntimeError):
+        return None
+    return kernel
+
+
+def _call_fused_adam(kernel: Callable, params, grads, exp_avgs, exp_avg_sqs, steps, lr, betas, eps) -> None:
+    kernel(params, grads, exp_avgs, exp_avg_sqs, [], steps, amsgrad=False, lr=lr, beta1=betas[0], beta2=betas[1],
+           weight_decay=0.0, eps=eps, maximize=False, grad_scale=None, found_inf=None)
 
 
 class FusedAdam:
@@ -140,8 +154,10 @@ class FusedAdam:
     0.1 ms a step, as much as the update itself for these nets) and the ~0.9 s
     that constructing the first ``torch.optim`` optimizer of a process spends
     importing ``torch._dynamo``: the lecturer's first retrain in a fresh kernel.
-    Bitwise equal to ``torch.optim.Adam(fused=True)`` (``tests/test_bc.py``);
-    where this torch has no such kernel, it is that optimizer.
+    Bitwise equal to ``torch.optim.Adam(fused=True)``
+    (``tests/test_train_fast_path.py``), parameters without a gradient skipped
+    as it skips them. Where this torch has no such kernel, or one with another
+    signature, it is torch's default ``torch.optim.Adam`` (equal up to rounding).
     """
 
     def __init__(self, params: list[nn.Parameter], lr: float, betas=(0.9, 0.999), eps: float = 1e-8):
@@ -155,44 +171,28 @@ class FusedAdam:
         self.exp_avg_sq = [torch.zeros_like(p) for p in params]
         self.steps = [torch.zeros((), dtype=torch.float32) for _ in params]
         self.kernel = _fused_adam_kernel()
-        self.fallback = None if self.kernel is not None else self._torch_adam()
-
-    def _torch_adam(self) -> torch.optim.Optimizer:
-        try:
-            return torch.optim.Adam(self.params, lr=self.lr, betas=self.betas, eps=self.eps, fused=True)
-        except (RuntimeError, TypeError):
-            return torch.optim.Adam(self.params, lr=self.lr, betas=self.betas, eps=self.eps)
+        self.fallback = None if self.kernel is not None else torch.optim.Adam(params, lr=lr, betas=betas, eps=eps)
 
     def step(self) -> None:
         if self.fallback is not None:
             self.fallback.step()
             return
-        live = [i for i, p in enumerate(self.params) if p.grad is not None]  # as torch.optim skips the rest
+        live = [i for i, p in enumerate(self.params) if p.grad is not None]
+        if not live:  # nothing got a gradient this step: torch.optim does nothing either
+            return
         steps = [self.steps[i] for i in live]
         torch._foreach_add_(steps, 1)
-        try:
-            self.kernel(
-                [self.params[i] for i in live],
-                [self.params[i].grad for i in live],
-                [self.exp_avg[i] for i in live],
-                [self.exp_avg_sq[i] for i in live],
-                [],
-                steps,
-                amsgrad=False,
-                lr=self.lr,
-                beta1=self.betas[0],
-                beta2=self.betas[1],
-                weight_decay=0.0,
-                eps=self.eps,
-                maximize=False,
-                grad_scale=None,
-                found_inf=None,
-            )
-        except (RuntimeError, TypeError):  # the private kernel's signature moved: use the public optimizer
-            if any(float(t) > 1 for t in steps):
-                raise
-            self.fallback = self._torch_adam()
-            self.fallback.step()
+        _call_fused_adam(
+            self.kernel,
+            [self.params[i] for i in live],
+            [self.params[i].grad for i in live],
+            [self.exp_avg[i] for i in live],
+            [self.exp_avg_sq[i] for i in live],
+            steps,
+            lr=self.lr,
+            betas=self.betas,
+            eps=self.eps,
+        )
 
 
 def train(

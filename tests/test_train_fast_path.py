@@ -5,15 +5,13 @@ Adam kernel are only allowed because they are bitwise equal to autograd and to
 ``torch.optim.Adam(fused=True)``; these tests hold them to that.
 """
 
-import importlib
-
 import pytest
 import torch
 from torch import nn
 
 import flappy as fb
 from flappy import backprop
-from flappy.train import DEFAULT_EPOCHS, FusedAdam, flush_denormals, reinitialise
+from flappy.train import DEFAULT_EPOCHS, FusedAdam, flush_denormals, reinitialise, single_thread
 
 
 class AutogradBC(fb.BCPolicy):
@@ -86,19 +84,70 @@ def _other_layers():
     return policy
 
 
+def _grad_hook():
+    policy = fb.BCPolicy()
+    policy.net[0].weight.register_hook(torch.zeros_like)
+    return policy
+
+
+def _layer_forward_patched():
+    policy = fb.BCPolicy()
+    policy.net[0].forward = lambda s: nn.functional.linear(s, policy.net[0].weight)  # drops the bias
+    return policy
+
+
+def _tied():
+    policy = fb.BCPolicy(hidden=20, action_dim=20)
+    policy.net[4].weight = policy.net[2].weight  # one tensor in two layers
+    return policy
+
+
 @pytest.mark.parametrize("make, loss_fn", [
     (AutogradBC, fb.mse_loss),
     (fb.BCPolicy, lambda p, s, a: fb.mse_loss(p, s, a)),
     (fb.BCPolicy, fb.flow_matching_loss),
     (_hooked, fb.mse_loss),
     (_patched, fb.mse_loss),
+    (_layer_forward_patched, fb.mse_loss),
+    (_grad_hook, fb.mse_loss),
+    (_tied, fb.mse_loss),
     (_frozen, fb.mse_loss),
     (_other_layers, fb.mse_loss),
     (lambda: fb.BCPolicy().double(), fb.mse_loss),
+    (lambda: fb.BCPolicy(hidden=1), fb.mse_loss),
     (fb.FlowMatchingPolicy, fb.mse_loss),
-], ids=["subclass", "wrapped-loss", "flow-loss", "hook", "patched-forward", "frozen", "tanh", "float64", "flow"])
+], ids=["subclass", "wrapped-loss", "flow-loss", "hook", "patched-forward", "patched-layer-forward", "grad-hook",
+        "tied", "frozen", "tanh", "float64", "width-1", "flow"])
 def test_anything_but_the_series_own_bc_and_mse_goes_through_autograd(make, loss_fn):
     assert not backprop.applies(make(), loss_fn)
+
+
+def test_global_hooks_a_patched_layer_class_and_no_grad_go_through_autograd(monkeypatch):
+    policy = fb.BCPolicy()
+    handle = nn.modules.module.register_module_forward_pre_hook(lambda module, inputs: None)
+    try:
+        assert not backprop.applies(policy, fb.mse_loss)
+    finally:
+        handle.remove()
+    with torch.no_grad():
+        assert not backprop.applies(policy, fb.mse_loss)
+    monkeypatch.setattr(nn.Linear, "forward", lambda self, x: nn.functional.linear(x, self.weight))
+    assert not backprop.applies(policy, fb.mse_loss)
+
+
+def test_a_gradient_hook_is_honoured_in_training(demos):
+    """The hook zeroes W1's gradient: W1 must not move, as autograd would have it."""
+    policy = _grad_hook()
+    fb.train(policy, fb.mse_loss, demos, epochs=1, seed=0, progress=False)
+    start = fb.BCPolicy()
+    reinitialise(start, 0)
+    assert torch.equal(policy.net[0].weight, start.net[0].weight)
+    assert not torch.equal(policy.net[2].weight, start.net[2].weight)
+
+
+def test_train_under_no_grad_is_refused_as_autograd_refuses_it(demos):
+    with torch.no_grad(), pytest.raises(ValueError, match="without a gradient"):
+        fb.train(fb.BCPolicy(), fb.mse_loss, demos, epochs=1, progress=False)
 
 
 def test_the_series_own_bc_policy_takes_the_hand_written_path():
@@ -128,10 +177,14 @@ def test_fused_adam_is_torch_adam_bitwise_even_when_a_parameter_has_no_gradient(
     assert opt.fallback is None, "the direct kernel call should have been used"
 
 
-def test_fused_adam_is_torch_adam_where_the_kernel_is_missing(monkeypatch):
-    train_module = importlib.import_module("flappy.train")  # fb.train is the function
-    monkeypatch.setattr(train_module, "_fused_adam_kernel", lambda: None)
-    ours, opt, theirs, ref = _adam_pair()
+@pytest.mark.parametrize("kernel", [None, lambda *args, **kwargs: (_ for _ in ()).throw(TypeError("moved"))],
+                         ids=["missing", "other-signature"])
+def test_without_a_usable_kernel_fused_adam_is_torch_default_adam(monkeypatch, kernel):
+    monkeypatch.setattr(torch, "_fused_adam_", kernel, raising=False)
+    torch.manual_seed(0)
+    ours = [nn.Parameter(torch.randn(5, 3)), nn.Parameter(torch.randn(3))]
+    theirs = [nn.Parameter(p.detach().clone()) for p in ours]
+    opt, ref = FusedAdam(ours, 1e-3), torch.optim.Adam(theirs, lr=1e-3)
     assert isinstance(opt.fallback, torch.optim.Adam)
     for _ in range(3):
         for p, q in zip(ours, theirs):
@@ -140,6 +193,20 @@ def test_fused_adam_is_torch_adam_where_the_kernel_is_missing(monkeypatch):
         opt.step()
         ref.step()
     assert all(torch.equal(p, q) for p, q in zip(ours, theirs))
+
+
+def test_fused_adam_does_nothing_when_no_parameter_has_a_gradient():
+    ours, opt, theirs, ref = _adam_pair()
+    before = [p.detach().clone() for p in ours]
+    opt.step()  # no .grad anywhere: torch.optim.Adam skips the step, so must we
+    assert all(torch.equal(p, b) for p, b in zip(ours, before))
+
+
+def test_a_real_error_in_the_fused_kernel_is_raised_not_hidden():
+    p = nn.Parameter(torch.zeros(3, dtype=torch.complex64))  # the CPU kernel has no complex version
+    p.grad = torch.ones_like(p)
+    with pytest.raises(RuntimeError, match="ComplexFloat"):  # said, not papered over with a second optimiser
+        FusedAdam([p], 1e-3).step()
 
 
 def test_fused_adam_rejects_an_empty_parameter_list():
@@ -167,7 +234,8 @@ def test_train_computes_what_the_textbook_loop_computes(demos, make):
     trained, textbook = make(), make()
     fb.train(trained, fb.mse_loss, demos, epochs=2, seed=5, progress=False)
     reinitialise(textbook, 5)  # the weights train() starts from
-    _textbook_train(textbook, demos, epochs=2, seed=5)
+    with single_thread():  # BLAS may round differently on other thread counts; the loop is what is compared
+        _textbook_train(textbook, demos, epochs=2, seed=5)
     for (name, p), q in zip(trained.named_parameters(), textbook.parameters()):
         assert torch.equal(p, q), f"{name}: train() and the textbook loop disagree"
 
@@ -178,7 +246,8 @@ def test_the_default_bc_run_is_bitwise_the_textbook_loop_without_flushing():
     trained, textbook = fb.BCPolicy(), AutogradBC()
     fb.train(trained, fb.mse_loss, demos, seed=0, progress=False)
     reinitialise(textbook, 0)
-    _textbook_train(textbook, demos, epochs=DEFAULT_EPOCHS, seed=0)  # denormals kept, autograd, torch.optim
+    with single_thread():  # denormals kept, autograd, torch.optim
+        _textbook_train(textbook, demos, epochs=DEFAULT_EPOCHS, seed=0)
     assert all(torch.equal(p, q) for p, q in zip(trained.parameters(), textbook.parameters()))
 
 
