@@ -7,7 +7,7 @@
 The same work both ways: 5 expert episodes per mode, 30 epochs of batch 64 with
 Adam 1e-3, then 50 evaluation episodes with 20 predicted / 10 executed.
 
-- fast path: what ``fb.bc_recipe`` runs (batches sliced from a shuffled copy,
+- fast path: what ``fb.recipes.bc_recipe`` runs (batches sliced from a shuffled copy,
   one torch thread inside train and evaluate, BCPolicy + MSE backpropagated by
   hand and one fused Adam kernel call a step, all 50 episodes in lockstep with
   one batched query per 10 steps);
@@ -103,7 +103,8 @@ def _training_floor(epochs: int) -> dict:
     import flappy as fb
 
     matmul, update = floor_per_step(2000)
-    steps = 2 * epochs * -(-len(fb.collect_demos("easy", episodes=5, seed=0).states) // BATCH)
+    pairs = [len(fb.collect_demos(d, episodes=5, seed=0).states) for d in MODES]
+    steps = sum(epochs * -(-n // BATCH) for n in pairs)
     return {"train": steps * (matmul + update), "torch": torch.__version__}
 
 

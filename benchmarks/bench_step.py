@@ -2,18 +2,20 @@
 
     python benchmarks/bench_step.py
 
-Times, on one torch thread, a batch-64 Adam step of BCPolicy + MSE three ways
-(flappy's train() path, autograd with torch.optim.Adam, the tutorial's
-DataLoader loop at torch's default threads), then the arithmetic no step can
+Times, on one torch thread, a batch-64 Adam step of BCPolicy + MSE: flappy's
+train() path, autograd with torch.optim.Adam with and without denormals
+flushed, and the tutorial's DataLoader loop at torch's default threads; then the arithmetic no step can
 avoid: the matrix products of the forward and backward pass and the fused
 Adam kernel alone: the floor under any single-core implementation of the same
-training. ``bench_bc.py`` turns it into the largest speed-up such an
+training built on these torch kernels (it leaves out the elementwise work, so
+it is a little low). ``bench_bc.py`` turns it into the largest speed-up such an
 implementation could reach over the tutorial loop.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import time
 
 import torch
@@ -44,13 +46,13 @@ def _train_step(demos, epochs: int) -> float:
     return history.seconds / steps
 
 
-def _autograd_step(demos, epochs: int) -> float:
+def _autograd_step(demos, epochs: int, flush: bool) -> float:
     states, actions = torch.as_tensor(demos.states), torch.as_tensor(demos.actions)
     policy = fb.BCPolicy()
     optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3, fused=True)
     steps = 0
     start = time.perf_counter()
-    with single_thread():
+    with single_thread(), (flush_denormals() if flush else contextlib.nullcontext()):
         for _ in range(epochs):
             order = torch.randperm(len(states))
             for first in range(0, len(states), BATCH):
@@ -99,14 +101,15 @@ def floor_per_step(repeats: int) -> tuple[float, float]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--epochs", type=int, default=5)
+    parser.add_argument("--epochs", type=int, default=30, help="30: denormals appear late in training")
     args = parser.parse_args()
     demos = fb.collect_demos("hard", episodes=5, seed=0)
     steps_per_mode = 30 * -(-len(demos.states) // BATCH)
     assert backprop.applies(fb.BCPolicy(), fb.mse_loss)
     rows = [
         ("fb.train (by hand, fused Adam kernel, 1 thread)", _train_step(demos, args.epochs)),
-        ("autograd + torch.optim.Adam(fused), 1 thread", _autograd_step(demos, args.epochs)),
+        ("autograd + torch.optim.Adam, 1 thread, flushed", _autograd_step(demos, args.epochs, True)),
+        ("autograd + torch.optim.Adam, 1 thread", _autograd_step(demos, args.epochs, False)),
         ("tutorial: DataLoader, default threads", _tutorial_step(demos, args.epochs)),
     ]
     matmul, update = floor_per_step(2000)

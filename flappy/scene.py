@@ -14,6 +14,9 @@ opening at -75 px, the lower one at +75 px.
 
 from __future__ import annotations
 
+import importlib
+import warnings
+
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
@@ -253,3 +256,17 @@ def plot_receding_horizon(
               title=f"dots: target heights{alternate}", title_fontsize=8, loc="best", fontsize=8, framealpha=0.9)
     return ax
 
+
+# Pictures that moved to modules of their own; still found here, with a
+# warning that names the new home, so that notebooks written before keep working.
+_MOVED = {name: "flappy.frames" for name in ("default_step", "episode_frame", "frame_caption", "plot_frame")}
+_MOVED.update({name: "flappy.pd_plots" for name in ("edge_crash", "pd_response", "plot_pd_response")})
+
+
+def __getattr__(name: str):
+    if name in _MOVED:
+        home = _MOVED[name]
+        warnings.warn(f"flappy.scene.{name} is now {home}.{name} (fb.{home.split('.')[1]}.{name})",
+                      DeprecationWarning, stacklevel=2)
+        return getattr(importlib.import_module(home), name)
+    raise AttributeError(f"module 'flappy.scene' has no attribute {name!r}")

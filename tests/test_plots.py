@@ -305,3 +305,13 @@ def test_bimodal_widget_keeps_the_upper_opening_above_the_lower_one():
     upper.value = 100.0
     lower.value = 300.0
     assert (upper.value, lower.value) == (100.0, 300.0), "apart, they move freely"
+
+
+@pytest.mark.parametrize("name, home", [("plot_frame", "frames"), ("episode_frame", "frames"),
+                                        ("plot_pd_response", "pd_plots"), ("pd_response", "pd_plots")])
+def test_pictures_that_moved_out_of_scene_are_still_found_there_with_a_warning(name, home):
+    with pytest.warns(DeprecationWarning, match=f"fb.{home}.{name}"):
+        moved = getattr(fb.scene, name)
+    assert moved is getattr(getattr(fb, home), name)
+    with pytest.raises(AttributeError, match="no attribute 'plot_nothing'"):
+        fb.scene.plot_nothing  # noqa: B018
