@@ -77,6 +77,9 @@ def flush_denormals() -> Iterator[None]:
     denominator those values are ~1e-30 below anything that changes a weight,
     and the trained weights are bitwise those of a run without flushing
     (``tests/test_train_fast_path.py``). A no-op where the CPU cannot flush.
+    torch sets and restores the two x86 flags (flush-to-zero, denormals-are-zero)
+    together, for the calling thread only: with one torch thread inside
+    :func:`train`, that is where all the arithmetic runs.
     """
     before = _flushing_denormals()
     torch.set_flush_denormal(True)
