@@ -38,18 +38,15 @@ METHODS = {"fast": "fast path (flappy)", "tutorial": "tutorial loop"}
 
 
 def _fast(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
+    """``bc_recipe`` itself, with its evaluation run as a separate, timed call."""
     import flappy as fb
-    from flappy.recipes import DEMO_EPISODES
 
     start = time.perf_counter()
-    demos = fb.collect_demos(difficulty, episodes=DEMO_EPISODES, seed=0)
-    clock["demos"] += time.perf_counter() - start
-    policy = fb.BCPolicy()
+    run = fb.recipes.bc_recipe(difficulty, epochs=epochs, eval_episodes=None)  # demos, then train
+    clock["demos"] += time.perf_counter() - start - run.history.seconds
+    clock["train"] += run.history.seconds
     start = time.perf_counter()
-    fb.train(policy, fb.mse_loss, demos, epochs=epochs, seed=0, progress=False)
-    clock["train"] += time.perf_counter() - start
-    start = time.perf_counter()
-    result = fb.evaluate(policy, difficulty, episodes=eval_episodes, seed=1000)
+    result = fb.evaluate(run.policy, difficulty, episodes=eval_episodes, seed=1000)
     clock["eval"] += time.perf_counter() - start
     return result.mean
 
