@@ -1,4 +1,4 @@
-"""BC end to end, both modes: the series' fast path against the tutorial-style loop.
+"""BC end to end, both modes: the series' code against the tutorial-style loop.
 
     python benchmarks/bench_bc.py              # the README's figures, on a quiet machine
     python benchmarks/bench_bc.py --busy-core  # the same while one other process keeps a core busy
@@ -7,21 +7,19 @@
 The same work both ways: 5 expert episodes per mode, 30 epochs of batch 64 with
 Adam 1e-3, then 50 evaluation episodes with 20 predicted / 10 executed.
 
-- fast path: what ``fb.recipes.bc_recipe`` runs (batches sliced from a shuffled copy,
-  one torch thread inside train and evaluate, BCPolicy + MSE backpropagated by
-  hand and one fused Adam kernel call a step, all 50 episodes in lockstep with
-  one batched query per 10 steps);
-- tutorial loop: the notes' loop, a DataLoader with shuffle, torch's default
-  threads, ``torch.optim.Adam``, autograd, one episode at a time with a batch-1
-  query every 10 steps.
+- series: what ``fb.recipes.bc_recipe`` runs: ``fb.train`` (batches sliced
+  from a copy shuffled once an epoch, ``torch.optim.Adam``, one torch thread
+  and denormals flushed inside the call) and ``fb.evaluate`` (all 50 episodes
+  in lockstep, one batched query per 10 steps);
+- tutorial loop (``tutorial.py``): the notes' loop, a DataLoader with shuffle,
+  torch's default threads, ``torch.optim.Adam``, one episode at a time with a
+  batch-1 query every 10 steps.
 
 Each method runs in a fresh Python process of its own, one after the other, and
 is timed from after its imports. "warm" first runs one small training and
 evaluation of the same method, so that one-off costs (torch importing
 ``torch._dynamo`` the first time a ``torch.optim`` optimizer is built, about
 0.9 s here) are left out; "cold" is a lecturer's first run in a fresh kernel.
-The last line is the floor under any single-core implementation of the same
-training (``bench_step.py`` takes one step apart).
 """
 
 from __future__ import annotations
@@ -34,10 +32,10 @@ import sys
 import time
 
 MODES = ("easy", "hard")
-METHODS = {"fast": "fast path (flappy)", "tutorial": "tutorial loop"}
+METHODS = {"series": "series (flappy)", "tutorial": "tutorial loop"}
 
 
-def _fast(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
+def _series(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
     """``bc_recipe`` itself, with its evaluation run as a separate, timed call."""
     import flappy as fb
 
@@ -51,31 +49,14 @@ def _fast(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> floa
     return result.mean
 
 
-def tutorial_training(loader, epochs: int):
-    """The notes' training loop: torch.optim.Adam over a DataLoader, autograd, torch's default threads."""
-    import torch
-
-    import flappy as fb
-
-    policy = fb.BCPolicy()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
-    for _ in range(epochs):
-        for s_batch, a_batch in loader:
-            loss = fb.mse_loss(policy, s_batch, a_batch)
-            optimizer.zero_grad()
-            loss.backward()
-            optimizer.step()
-    return policy
-
-
 def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> float:
     """The notes' loop, line for line in spirit."""
     import numpy as np
     import torch
     from torch.utils.data import DataLoader, TensorDataset
+    from tutorial import evaluate_one_at_a_time, tutorial_training
 
     import flappy as fb
-    from flappy.evaluate import evaluate_one_at_a_time
 
     start = time.perf_counter()
     torch.manual_seed(0)
@@ -92,26 +73,11 @@ def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> 
     return float(np.mean(lengths))
 
 
-def _training_floor(epochs: int) -> dict:
-    """The arithmetic no implementation of the training can skip: matrix products and Adam, one core."""
-    import torch
-    from bench_step import BATCH, floor_per_step
-
-    import flappy as fb
-
-    matmul, update = floor_per_step(2000)
-    pairs = [len(fb.collect_demos(d, episodes=5, seed=0).states) for d in MODES]
-    steps = sum(epochs * -(-n // BATCH) for n in pairs)
-    return {"train": steps * (matmul + update), "torch": torch.__version__}
-
-
 def worker(method: str, epochs: int, warm: bool) -> dict:
     """One method, both modes, in this process; what the parent prints."""
     import torch
 
-    if method == "floor":
-        return _training_floor(epochs)
-    run = {"fast": _fast, "tutorial": _tutorial}[method]
+    run = {"series": _series, "tutorial": _tutorial}[method]
     if warm:
         run("easy", 1, 2, {"demos": 0.0, "train": 0.0, "eval": 0.0})
     clock = {"demos": 0.0, "train": 0.0, "eval": 0.0}
@@ -138,7 +104,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="3 epochs instead of 30")
     parser.add_argument("--busy-core", action="store_true", help="keep one core busy in another process")
-    parser.add_argument("--worker", choices=[*METHODS, "floor"], help=argparse.SUPPRESS)
+    parser.add_argument("--worker", choices=list(METHODS), help=argparse.SUPPRESS)
     parser.add_argument("--epochs", type=int, default=30, help=argparse.SUPPRESS)
     parser.add_argument("--warm", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -152,7 +118,6 @@ def main() -> None:
         busy.start()
     try:
         rows = {(m, w): _in_fresh_process(m, epochs, w) for w in (True, False) for m in METHODS}
-        floor = _in_fresh_process("floor", epochs, False)
     finally:
         if busy is not None:
             busy.terminate()
@@ -166,13 +131,10 @@ def main() -> None:
         print(f"{METHODS[method]:<20} {'warm' if warm else 'cold':<5} {r['seconds']:14.2f} {r['demos']:6.2f}"
               f" {r['train']:6.2f} {r['eval']:6.2f} {r['means']['easy']:10.0f} {r['means']['hard']:10.0f}")
     for warm in (True, False):
-        fast, tutorial = rows[("fast", warm)]["seconds"], rows[("tutorial", warm)]["seconds"]
-        print(f"speed-up, {'warm' if warm else 'cold'}: {tutorial / fast:.1f}x")
-    fast = rows[("fast", True)]
-    best = floor["train"] + fast["demos"] + fast["eval"]
-    print(f"\nfloor: the matrix products and Adam updates of both trainings take {floor['train']:.2f} s on one core"
-          f" at full speed; with the fast path's demos and evaluation, {best:.2f} s in all, at most"
-          f" {rows[('tutorial', True)]['seconds'] / best:.1f}x the tutorial loop (warm)")
+        series, tutorial = rows[("series", warm)]["seconds"], rows[("tutorial", warm)]["seconds"]
+        per_mode = series / len(MODES)
+        print(f"{'warm' if warm else 'cold'}: the series takes {per_mode:.2f} s a mode (demos + train + 50-episode "
+              f"evaluation), {tutorial / series:.1f}x faster than the tutorial loop")
 
 
 if __name__ == "__main__":

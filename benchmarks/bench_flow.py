@@ -19,9 +19,9 @@ import time
 import torch
 
 import flappy as fb
+from flappy.cpu import small_net_cpu
 from flappy.flow import SAMPLE_STEPS
 from flappy.recipes import FLOW_EPOCHS, dagger_recipe, flow_recipe
-from flappy.train import single_thread
 
 
 def timed(fn, *args, **kwargs):
@@ -52,7 +52,7 @@ def main() -> None:
     print(f"\n{'Euler steps':>11} {'query of 50 (ms)':>17} {'50-episode eval (s)':>20} {'hard mean':>10}")
     for steps in (1, 5, 10, 20):
         policy.steps = steps
-        with single_thread(), torch.no_grad():
+        with small_net_cpu(), torch.no_grad():
             policy(states)  # warm up
             query_s = min(timed(lambda: [policy(states) for _ in range(20)])[1] for _ in range(5))  # best of 5
         result, eval_s = timed(fb.evaluate, policy, "hard")

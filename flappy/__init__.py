@@ -12,7 +12,7 @@ from flappy import recipes
 from flappy.dagger import dagger
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, Demos, collect_demos, window_chunks
 from flappy.env import MAX_STEPS, FlappyBirdEnv, FlappyBirdVectorEnv
-from flappy.evaluate import EvalResult, evaluate
+from flappy.evaluate import EvalResult, evaluate, evaluate_expert
 from flappy.expert import DeterministicExpert, Expert
 from flappy.flow import FlowMatchingPolicy, flow_matching_loss
 from flappy.losses import mse_loss
@@ -33,10 +33,8 @@ if ENV_ID not in gym.registry:
     )
 
 # Imported on first use, so that `python -m flappy` and the tests of the core do
-# not pay for matplotlib and ipywidgets: fb.plots, fb.scene, fb.widgets, fb.checks.
-_LAZY_MODULES = {
-    "checks", "escape_plots", "exercises", "figures", "frames", "loss_plots", "pd_plots", "plots", "scene", "widgets",
-}
+# not pay for matplotlib and ipywidgets: fb.plots, fb.widgets, fb.checks, fb.exercises, fb.figures.
+_LAZY_MODULES = {"checks", "exercises", "figures", "plots", "widgets"}
 
 
 def __getattr__(name: str):
@@ -63,6 +61,7 @@ __all__ = [
     "collect_demos",
     "dagger",
     "evaluate",
+    "evaluate_expert",
     "flow_matching_loss",
     "mse_loss",
     "recipes",

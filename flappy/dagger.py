@@ -20,14 +20,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from torch import nn
 
+from flappy import arguments
 from flappy import physics as ph
-from flappy.data import ACTION_CHUNK, Demos, collect_demos
+from flappy.data import ACTION_CHUNK, Demos
 from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
-from flappy.policies import BCPolicy
 from flappy.rollout import Episode
-from flappy.train import DEFAULT_EPOCHS, History, train
+from flappy.train import History, train
 
 RELABELERS = ("deterministic", "stochastic")
 ROLLOUT_SEED = 2000  # DAgger's own rollouts are seeded 2000, 2001, ...: never the evaluation's 1000 + i
@@ -41,7 +41,6 @@ DAGGER_ROUNDS = 4
 DAGGER_ROLLOUT_EPISODES = 10
 DAGGER_EPOCHS = 5
 DAGGER_BATCH_SIZE = 256
-START_DEMO_EPISODES = 5  # the BC start learns from what bc_recipe does (recipes.DEMO_EPISODES)
 
 
 def make_relabeler(relabeler: str | Expert, difficulty: str, seed: int = 0) -> Expert:
@@ -139,7 +138,6 @@ class DaggerResult:
         demos: the aggregated dataset of the last round.
         histories: the training history of each round (``histories[k - 1]`` for round ``k``).
         relabeler: ``"deterministic"``, ``"stochastic"`` or the relabeller's repr.
-        bc_history: the training of the BC start, if :func:`dagger` trained it.
     """
 
     policy: nn.Module
@@ -147,7 +145,6 @@ class DaggerResult:
     demos: Demos
     histories: list[History] = field(default_factory=list)
     relabeler: str = ""
-    bc_history: History | None = None
 
     @property
     def means(self) -> list[float]:
@@ -170,11 +167,11 @@ class DaggerResult:
 
 
 def dagger(
-    difficulty: str = "hard",
+    policy: nn.Module,
+    demos: Demos,
     relabeler: str | Expert = "deterministic",
     rounds: int = DAGGER_ROUNDS,
     rollout_episodes: int = DAGGER_ROLLOUT_EPISODES,
-    demo_episodes: int = START_DEMO_EPISODES,
     epochs: int = DAGGER_EPOCHS,
     batch_size: int = DAGGER_BATCH_SIZE,
     lr: float = 1e-3,
@@ -182,68 +179,48 @@ def dagger(
     seed: int = 0,
     eval_episodes: int = 50,
     eval_seed: int = EVAL_SEED,
-    policy: nn.Module | None = None,
-    demos: Demos | None = None,
     progress: bool = False,
 ) -> DaggerResult:
-    """DAgger from a BC start: roll out, relabel, aggregate, retrain, ``rounds`` times.
+    """DAgger from a trained policy: roll out, relabel, aggregate, retrain, ``rounds`` times.
 
-    Round ``k = 1 .. rounds``: run the current policy for ``rollout_episodes``
-    episodes (seeded ``ROLLOUT_SEED + (k - 1) * rollout_episodes + i``), label
-    every visited state with the relabeller's chunk (:func:`expert_chunks`),
-    add them to the dataset, retrain with MSE, evaluate.
+    Round 0 is ``policy`` as given, evaluated. Round ``k = 1 .. rounds``: run
+    the current policy for ``rollout_episodes`` episodes (seeded
+    ``ROLLOUT_SEED + (k - 1) * rollout_episodes + i``), label every visited
+    state with the relabeller's chunk (:func:`expert_chunks`), add them to the
+    dataset, retrain with MSE, evaluate.
 
     Args:
-        difficulty: ``"easy"`` or ``"hard"``.
+        policy: the trained BC policy to start from (copied, never changed).
+        demos: the data it learned from; their ``difficulty`` is DAgger's.
         relabeler: ``"deterministic"`` (:class:`DeterministicExpert`, always the
             upper gap), ``"stochastic"`` (:class:`Expert`, a coin flip: the
             control that stays trapped) or an Expert instance.
         rounds: relabelling rounds (>= 1).
         rollout_episodes: policy episodes rolled out and relabelled per round.
-        demo_episodes: expert episodes of the starting BC data (stochastic
-            expert, seeded ``seed``, as in :func:`flappy.recipes.bc_recipe`).
         epochs, batch_size, lr: training of each round on the aggregated data.
         reinit: retrain from scratch each round; ``False`` fine-tunes the last
             round's policy.
-        seed: seeds the demos, the BC start, the training and the stochastic relabeller.
+        seed: seeds each round's training (``seed + k``) and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after each round.
-        policy: a trained BC policy to start from (copied, never changed);
-            by default a ``BCPolicy`` trained on ``demos``.
-        demos: the starting data; by default ``collect_demos(difficulty, demo_episodes, seed)``.
         progress: show training progress bars.
 
     Returns:
         :class:`DaggerResult` with the final policy and ``rounds + 1`` evaluations.
     """
-    ph.check_difficulty(difficulty)
-    if not isinstance(rounds, (int, np.integer)) or rounds < 1:
-        raise ValueError(f"rounds must be a positive integer (relabelling rounds), got {rounds!r}")
-    if not isinstance(rollout_episodes, (int, np.integer)) or rollout_episodes < 1:
-        raise ValueError(f"rollout_episodes must be a positive integer, got {rollout_episodes!r}")
+    if not isinstance(demos, Demos):
+        raise ValueError(f"demos must be the Demos the policy learned from, got {type(demos).__name__}")
+    difficulty = demos.difficulty
+    rounds = arguments.positive_int("rounds", rounds)
+    rollout_episodes = arguments.positive_int("rollout_episodes", rollout_episodes)
     expert = make_relabeler(relabeler, difficulty, seed)
-    if demos is None:
-        demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed)
-    elif demos.difficulty != difficulty:
-        raise ValueError(f"the demos are for {demos.difficulty!r}, not {difficulty!r}")
-    histories, bc_history = [], None
-    if policy is None:
-        policy = BCPolicy()
-        bc_history = train(policy, mse_loss, demos, epochs=DEFAULT_EPOCHS, seed=seed, progress=progress)
-    else:
-        policy = copy.deepcopy(policy)
-    results = [evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed)]
+    policy = copy.deepcopy(policy)
+    results, histories = [evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed)], []
     for k in range(1, rounds + 1):
         rollout_seed = ROLLOUT_SEED + (k - 1) * rollout_episodes
         visited = evaluate(policy, difficulty, episodes=rollout_episodes, seed=rollout_seed, record=True)
         demos = aggregate(demos, expert_chunks(expert, visited.episodes))
-        histories.append(
-            train(
-                policy, mse_loss, demos, epochs=epochs, batch_size=batch_size, lr=lr,
-                seed=seed + k, progress=progress, reinit=reinit,
-            )
-        )
+        histories.append(train(policy, mse_loss, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed + k,
+                               progress=progress, reinit=reinit))
         results.append(evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed))
     name = relabeler if isinstance(relabeler, str) else repr(relabeler)
-    return DaggerResult(
-        policy=policy, results=results, demos=demos, histories=histories, relabeler=name, bc_history=bc_history
-    )
+    return DaggerResult(policy=policy, results=results, demos=demos, histories=histories, relabeler=name)

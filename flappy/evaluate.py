@@ -15,16 +15,33 @@ import numpy as np
 import torch
 from torch import nn
 
+from flappy import arguments
+from flappy.cpu import small_net_cpu
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, run_expert
-from flappy.env import MAX_STEPS, FlappyBirdEnv
+from flappy.env import MAX_STEPS
 from flappy.expert import Expert
-from flappy.physics import CRASH_CAUSES, check_difficulty
+from flappy.physics import CRASH_CAUSES
 from flappy.rollout import Episode, rollout
-from flappy.train import single_thread
 
 EVAL_SEED = 1000  # evaluation episodes are seeded 1000, 1001, ...; demos use 0, 1, ...
 
 Policy = nn.Module | Callable[[np.ndarray], np.ndarray]
+
+
+def predict(policy: Policy, states: np.ndarray) -> np.ndarray:
+    """Query a policy once, without gradients: ``(N, 4)`` states -> ``(N, chunk)`` float32 targets.
+
+    A torch module gets a float32 tensor; any other callable gets the numpy array.
+    """
+    states = np.asarray(states, dtype=np.float32)
+    if isinstance(policy, nn.Module):
+        with torch.no_grad():
+            out = policy(torch.as_tensor(states))
+    else:
+        out = policy(states)
+    if isinstance(out, torch.Tensor):
+        out = out.detach().cpu().numpy()
+    return np.asarray(out, dtype=np.float32)
 
 
 @dataclass
@@ -94,14 +111,7 @@ class ChunkController:
 
     def predict(self, obs: np.ndarray) -> np.ndarray:
         """Query the policy once: ``(n, 4)`` states -> checked ``(n, chunk)`` float32."""
-        if isinstance(self.policy, nn.Module):
-            with torch.no_grad():
-                out = self.policy(torch.as_tensor(obs, dtype=torch.float32))
-        else:
-            out = self.policy(obs)
-        if isinstance(out, torch.Tensor):
-            out = out.detach().cpu().numpy()
-        out = np.asarray(out, dtype=np.float32)
+        out = predict(self.policy, obs)
         expected = (len(obs), self.chunk)
         if out.shape != expected:
             raise ValueError(
@@ -133,38 +143,19 @@ def _summarise(
     )
 
 
-def evaluate_one_at_a_time(
-    policy: nn.Module, difficulty: str, episodes: int = 50, seed: int = EVAL_SEED, execute: int = EXECUTE_STEPS
-) -> tuple[np.ndarray, list[str | None]]:
-    """The tutorial loop: one :class:`~flappy.env.FlappyBirdEnv`, one batch-1 query every ``execute`` steps.
-
-    The reference that :func:`evaluate` is tested against (same lengths, same
-    crash causes) and benchmarked against (``benchmarks/bench_bc.py``). Slow.
-
-    Returns:
-        ``lengths (episodes,)`` and the crash cause of each episode (None at the cap).
-    """
-    lengths, causes = [], []
-    for i in range(episodes):
-        env = FlappyBirdEnv(difficulty)
-        obs, info = env.reset(seed=seed + i)
-        t, done = 0, False
-        while not done:
-            with torch.no_grad():
-                chunk = policy(torch.as_tensor(obs).unsqueeze(0))[0].numpy()  # (1, 4) -> (20,)
-            for target in chunk[:execute]:
-                obs, _, terminated, truncated, info = env.step(target)
-                t += 1
-                done = terminated or truncated
-                if done:
-                    break
-        lengths.append(t)
-        causes.append(info.get("crash_cause"))
-    return np.array(lengths), causes
+def check_policy(policy: object) -> Policy:
+    """``policy`` if it can be queried with a batch of states, else a ValueError saying what to pass."""
+    if isinstance(policy, type):
+        raise ValueError(f"pass a policy object, not the class: {policy.__name__}() with parentheses")
+    if isinstance(policy, Expert):
+        raise ValueError("an Expert acts at every step, not in chunks: use fb.evaluate_expert(expert)")
+    if not callable(policy):
+        raise ValueError(f"policy must be a torch module or a callable, got {type(policy).__name__}")
+    return policy
 
 
 def evaluate(
-    policy: Policy | Expert,
+    policy: Policy,
     difficulty: str,
     episodes: int = 50,
     seed: int = EVAL_SEED,
@@ -184,29 +175,24 @@ def evaluate(
 
     Args:
         policy: a torch module or any callable mapping ``(B, 4)`` states to
-            ``(B, chunk)`` targets in [0, 1]. An :class:`~flappy.expert.Expert`
-            is run as itself instead, choosing a target at every step.
+            ``(B, chunk)`` targets in [0, 1] (the expert: :func:`evaluate_expert`).
         difficulty: ``"easy"`` or ``"hard"``.
         episodes: how many (50 in the protocol).
         seed: the seed of the first episode.
-        chunk, execute: predicted and executed targets per query (20 and 10).
+        chunk, execute: predicted and executed targets per query (20 and 10), ``1 <= execute <= chunk``.
         record: keep every episode's trajectory and predicted chunks.
         max_steps: the step cap (1000 in the protocol; the chunking widget flies shorter).
 
     Returns:
         :class:`EvalResult`.
     """
-    check_difficulty(difficulty)
-    if isinstance(policy, Expert):
-        if policy.difficulty != difficulty:
-            raise ValueError(f"the expert is for {policy.difficulty!r}, not {difficulty!r}")
-        recorded = run_expert(policy, episodes, seed)
-        lengths = np.array([e.length for e in recorded])
-        return _summarise(difficulty, lengths, [e.crash_cause for e in recorded], recorded if record else None)
-    if not callable(policy):
-        raise ValueError(f"policy must be a torch module or a callable, got {type(policy).__name__}")
-    if not (1 <= execute <= chunk):
-        raise ValueError(f"need 1 <= execute <= chunk, got execute={execute}, chunk={chunk}")
+    policy = check_policy(policy)  # difficulty is checked by the vector env the episodes run in
+    episodes, seed = arguments.positive_int("episodes", episodes), arguments.seed("seed", seed)
+    chunk, execute = arguments.positive_int("chunk", chunk), arguments.positive_int("execute", execute)
+    max_steps = arguments.positive_int("max_steps", max_steps)
+    if execute > chunk:
+        raise ValueError(f"execute must be at most chunk: it plays the first execute of chunk targets, "
+                         f"got execute={execute}, chunk={chunk}")
     controller = ChunkController(policy, chunk, execute)
     was_training = isinstance(policy, nn.Module) and policy.training
     if isinstance(policy, nn.Module):
@@ -214,7 +200,7 @@ def evaluate(
     if callable(getattr(policy, "reseed", None)):  # a sampling policy: same seed, same noise, same lengths
         policy.reseed(seed)
     try:
-        with single_thread():
+        with small_net_cpu():
             result = rollout(controller, difficulty, episodes, seed, record=record, max_steps=max_steps)
     finally:
         if was_training:
@@ -227,3 +213,16 @@ def evaluate(
             episode.chunk_steps = steps[made]
             episode.chunks = chunks[made, i]
     return _summarise(difficulty, result.lengths, result.crash_causes, result.episodes, max_steps)
+
+
+def evaluate_expert(expert: Expert, episodes: int = 50, seed: int = EVAL_SEED, record: bool = False) -> EvalResult:
+    """The expert's score under the same protocol: it picks a target at every step, in its own mode.
+
+    Introduced in notebook 01. Episode ``i`` is seeded ``seed + i``, as in :func:`evaluate`.
+    """
+    if not isinstance(expert, Expert):
+        raise ValueError(f"evaluate_expert takes an fb.Expert (a policy goes to fb.evaluate), got {expert!r}")
+    episodes, seed = arguments.positive_int("episodes", episodes), arguments.seed("seed", seed)
+    recorded = run_expert(expert, episodes, seed)
+    lengths = np.array([e.length for e in recorded])
+    return _summarise(expert.difficulty, lengths, [e.crash_cause for e in recorded], recorded if record else None)

@@ -32,10 +32,11 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from flappy import escape_plots, plots  # noqa: E402
 from flappy.dagger import DaggerResult, dagger  # noqa: E402
-from flappy.evaluate import EvalResult, evaluate  # noqa: E402
+from flappy.evaluate import EvalResult, evaluate_expert  # noqa: E402
 from flappy.expert import Expert  # noqa: E402
+from flappy.plots import chunking, controller, escape, frames, losses, task, trap  # noqa: E402
+from flappy.plots import flow as flow_plots  # noqa: E402
 from flappy.recipes import EVAL_EPISODES, Run, bc_recipe, flow_recipe  # noqa: E402
 from flappy.widgets import simulate_chunking  # noqa: E402
 
@@ -55,7 +56,7 @@ def runs() -> tuple[Run, Run, EvalResult]:
     """BC trained and evaluated (recorded) on easy and on hard, and the hard expert evaluated: once."""
     easy = bc_recipe("easy", seed=0, record=True)
     hard = bc_recipe("hard", seed=0, record=True)
-    expert = evaluate(Expert("hard", seed=0), "hard", episodes=len(hard.result.lengths))
+    expert = evaluate_expert(Expert("hard", seed=0), episodes=len(hard.result.lengths))
     return easy, hard, expert
 
 
@@ -70,7 +71,7 @@ def escape_runs() -> tuple[Run, DaggerResult, DaggerResult]:
     _, hard, _ = runs()
     flow = flow_recipe("hard", seed=0, record=True)
     deterministic, stochastic = (
-        dagger("hard", relabeler, seed=0, policy=hard.policy, demos=hard.demos, eval_episodes=EVAL_EPISODES)
+        dagger(hard.policy, hard.demos, relabeler, seed=0, eval_episodes=EVAL_EPISODES)
         for relabeler in ("deterministic", "stochastic")
     )
     return flow, deterministic, stochastic
@@ -78,74 +79,74 @@ def escape_runs() -> tuple[Run, DaggerResult, DaggerResult]:
 
 def _hero(fig: Figure) -> None:
     _, hard, _ = runs()
-    plots.plot_bc_hits_the_wall(hard.demos.episodes, hard.result.episodes, fig.subplots())
+    trap.plot_bc_hits_the_wall(hard.demos.episodes, hard.result.episodes, fig.subplots())
 
 
 def _expert_branches(fig: Figure) -> None:
-    plots.plot_expert_branches(runs()[1].demos.episodes, fig.subplots())
+    trap.plot_expert_branches(runs()[1].demos.episodes, fig.subplots())
 
 
 def _commit_targets(fig: Figure) -> None:
     _, hard, _ = runs()
-    plots.plot_commit_targets(hard.demos, hard.policy, fig.subplots())
+    trap.plot_commit_targets(hard.demos, hard.policy, fig.subplots())
 
 
 def _chunk_vs_expert(fig: Figure) -> None:
     _, hard, _ = runs()
-    plots.plot_chunk_vs_expert(hard.demos, hard.policy, ax=fig.subplots())
+    trap.plot_chunk_vs_expert(hard.demos, hard.policy, ax=fig.subplots())
 
 
 def _pd_response(fig: Figure) -> None:
-    plots.plot_pd_response(ax=fig.subplots())
+    controller.plot_pd_response(ax=fig.subplots())
 
 
 def _easy_vs_hard(fig: Figure) -> None:
     top, bottom = fig.subplots(2, 1)
-    plots.plot_pipes("easy", seed=0, ax=top)
-    plots.plot_pipes("hard", seed=0, ax=bottom)
+    task.plot_pipes("easy", seed=0, ax=top)
+    task.plot_pipes("hard", seed=0, ax=bottom)
 
 
 def _receding_horizon(fig: Figure) -> None:
     easy, _, _ = runs()
-    plots.plot_receding_horizon(simulate_chunking(easy.policy), ax=fig.subplots())
+    chunking.plot_receding_horizon(simulate_chunking(easy.policy), ax=fig.subplots())
 
 
 def _bc_frame(fig: Figure) -> None:
     _, hard, _ = runs()
-    plots.plot_frame(hard.result.episodes[0], ax=fig.subplots())
+    frames.plot_frame(hard.result.episodes[0], ax=fig.subplots())
 
 
 def _training_curves(fig: Figure) -> None:
     easy, hard, _ = runs()
-    plots.plot_training_curves({"easy": easy.history, "hard": hard.history}, fig.subplots())
+    losses.plot_training_curves({"easy": easy.history, "hard": hard.history}, fig.subplots())
 
 
 def _mse_vs_l1(fig: Figure) -> None:
-    plots.plot_mse_vs_l1(ax=fig.subplots())
+    losses.plot_mse_vs_l1(ax=fig.subplots())
 
 
 def _crash_causes(fig: Figure) -> None:
     easy, hard, expert = runs()
     results = {"expert, hard": expert, "BC, easy": easy.result, "BC, hard": hard.result}
-    plots.plot_crash_causes(results, fig.subplots())
+    trap.plot_crash_causes(results, fig.subplots())
 
 
 def _flow_samples(fig: Figure) -> None:
     _, hard, _ = runs()
     flow = escape_runs()[0]
-    state = escape_plots.commit_state(flow.demos)
-    escape_plots.plot_flow_samples(flow.policy, state, flow.demos, hard.policy, ax=fig.subplots())
+    state = flow_plots.commit_state(flow.demos)
+    flow_plots.plot_flow_samples(flow.policy, state, flow.demos, hard.policy, ax=fig.subplots())
 
 
 def _flow_branches(fig: Figure) -> None:
-    escape_plots.plot_policy_branches(escape_runs()[0].result.episodes, fig.subplots())
+    escape.plot_policy_branches(escape_runs()[0].result.episodes, fig.subplots())
 
 
 def _dagger_rounds(fig: Figure) -> None:
     _, deterministic, stochastic = escape_runs()
     runs_ = {"deterministic relabeller (always the upper gap)": deterministic,
              "stochastic relabeller (a coin flip per state)": stochastic}
-    escape_plots.plot_dagger_rounds(runs_, runs()[1].result.mean, fig.subplots())
+    escape.plot_dagger_rounds(runs_, runs()[1].result.mean, fig.subplots())
 
 
 # name -> (how to draw it, size in inches, whether it shows a trained policy)

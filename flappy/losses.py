@@ -2,7 +2,8 @@
 
 Introduced in notebook 04. Every loss has the signature
 ``loss_fn(policy, s_batch, a_batch) -> scalar tensor``, so one training loop
-(:func:`flappy.train.train`) serves them all.
+(:func:`flappy.train.train`) serves them all; notebook 06's flow-matching
+loss lives with the rest of flow matching, in :mod:`flappy.flow`.
 """
 
 from __future__ import annotations
@@ -25,8 +26,7 @@ def mse_loss(policy: nn.Module, s_batch: torch.Tensor, a_batch: torch.Tensor) ->
         a scalar tensor with a gradient.
     """
     predicted = policy(s_batch)  # (B, 20)
+    if predicted.shape != a_batch.shape:
+        raise ValueError(f"the policy predicted shape {tuple(predicted.shape)} for expert chunks of shape "
+                         f"{tuple(a_batch.shape)}; they must match, (B, 20) each")
     return nn.functional.mse_loss(predicted, a_batch)
-
-
-# The flow-matching loss of notebook 06 lives with the rest of flow matching.
-from flappy.flow import flow_matching_loss  # noqa: E402, F401

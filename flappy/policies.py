@@ -37,7 +37,3 @@ class BCPolicy(nn.Module):
 
     def forward(self, state: torch.Tensor) -> torch.Tensor:
         return self.net(state)  # (B, 4) -> (B, 20)
-
-
-# The generative policy of notebook 06 lives with the rest of flow matching.
-from flappy.flow import FlowMatchingPolicy  # noqa: E402, F401

@@ -126,10 +126,9 @@ def dagger_recipe(
     eval_seed: int = EVAL_SEED,
     progress: bool = False,
 ) -> DaggerResult:
-    """DAgger from the BC recipe's policy: ``rounds`` of roll out, relabel, aggregate, fine-tune.
+    """:func:`bc_recipe`, then :func:`flappy.dagger.dagger` on its policy and demos.
 
-    Round 0 is exactly :func:`bc_recipe` (same demos, same training). See
-    :func:`flappy.dagger.dagger` for the loop.
+    Round 0 is the BC recipe's policy, so it scores exactly what ``bc_recipe`` scores.
 
     Args:
         difficulty: ``"easy"`` or ``"hard"``.
@@ -139,12 +138,12 @@ def dagger_recipe(
         epochs: fine-tuning epochs per round on the aggregated data.
         seed: seeds the demos, the training and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after every round.
-
     Returns:
         :class:`~flappy.dagger.DaggerResult`: ``.policy``, ``.results`` (one
         :class:`EvalResult` per round, BC first), ``.result`` (the last), ``.demos``.
     """
+    start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress)
     return dagger(
-        difficulty, relabeler, rounds=rounds, rollout_episodes=rollout_episodes, demo_episodes=demo_episodes,
-        epochs=epochs, seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress,
+        start.policy, start.demos, relabeler, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
+        seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress,
     )

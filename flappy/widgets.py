@@ -31,20 +31,12 @@ from PIL import Image
 
 from flappy import physics as ph
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS
-from flappy.evaluate import EVAL_SEED, evaluate
-from flappy.plots import (
-    MODES,
-    Policy,
-    bimodal_targets,
-    busiest_window,
-    default_step,
-    episode_frame,
-    frame_caption,
-    plot_mse_vs_l1,
-    plot_pd_response,
-    plot_receding_horizon,
-    predict,
-)
+from flappy.evaluate import EVAL_SEED, Policy, evaluate, predict
+from flappy.plots.base import MODES
+from flappy.plots.chunking import busiest_window, plot_receding_horizon
+from flappy.plots.controller import plot_pd_response
+from flappy.plots.frames import default_step, episode_frame, frame_caption
+from flappy.plots.losses import bimodal_targets, plot_mse_vs_l1
 from flappy.rollout import Episode
 
 DPI = 120  # the pixels of a picture are shown one to one, never stretched: sharp text at a readable size

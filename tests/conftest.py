@@ -1,4 +1,4 @@
-"""Fixtures shared by the tests of the plotting modules."""
+"""Fixtures shared by the tests, and the benchmarks folder on the path for its tutorial loops."""
 
 import matplotlib
 
@@ -20,3 +20,10 @@ def no_files_no_show(tmp_path, monkeypatch):
     yield
     assert list(tmp_path.iterdir()) == [], "plot functions must not write files"
     plt.close("all")
+
+
+# The tutorial-style loops that fb.evaluate is tested against live with the benchmarks.
+import sys  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))

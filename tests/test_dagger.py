@@ -69,9 +69,9 @@ def bc_start():
 
 def test_a_small_dagger_runs_and_leaves_the_given_policy_alone(bc_start):
     before = [p.detach().clone() for p in bc_start.policy.parameters()]
-    run = fb.dagger("hard", "deterministic", rounds=2, rollout_episodes=2, epochs=1, eval_episodes=3,
-                    policy=bc_start.policy, demos=bc_start.demos)
-    assert len(run.results) == 3 and len(run.histories) == 2 and run.bc_history is None
+    run = fb.dagger(bc_start.policy, bc_start.demos, "deterministic", rounds=2, rollout_episodes=2, epochs=1,
+                    eval_episodes=3)
+    assert len(run.results) == 3 and len(run.histories) == 2
     assert run.result is run.results[-1] and run.history is run.histories[-1]
     assert all(len(r.lengths) == 3 for r in run.results)
     assert len(run.demos) > len(bc_start.demos)
@@ -82,8 +82,8 @@ def test_a_small_dagger_runs_and_leaves_the_given_policy_alone(bc_start):
 
 
 def test_dagger_is_reproducible(bc_start):
-    runs = [fb.dagger("hard", "stochastic", rounds=1, rollout_episodes=2, epochs=1, eval_episodes=3,
-                      policy=bc_start.policy, demos=bc_start.demos) for _ in range(2)]
+    runs = [fb.dagger(bc_start.policy, bc_start.demos, "stochastic", rounds=1, rollout_episodes=2, epochs=1,
+                      eval_episodes=3) for _ in range(2)]
     np.testing.assert_array_equal(runs[0].demos.actions, runs[1].demos.actions)
     np.testing.assert_array_equal(runs[0].result.lengths, runs[1].result.lengths)
 
@@ -94,16 +94,15 @@ def test_dagger_is_reproducible(bc_start):
     ({"rounds": 0}, "rounds must be a positive integer"),
     ({"rounds": 1.5}, "rounds must be a positive integer"),
     ({"rollout_episodes": 0}, "rollout_episodes must be a positive integer"),
-    ({"difficulty": "medium"}, "difficulty must be 'easy' or 'hard'"),
 ])
-def test_dagger_rejects_bad_arguments_before_doing_any_work(kwargs, match):
+def test_dagger_rejects_bad_arguments_before_doing_any_work(bc_start, kwargs, match):
     with pytest.raises(ValueError, match=match):
-        fb.dagger(**{"difficulty": "hard", **kwargs})
+        fb.dagger(bc_start.policy, bc_start.demos, **kwargs)
 
 
-def test_dagger_rejects_demos_of_the_other_mode():
-    with pytest.raises(ValueError, match="demos are for 'easy', not 'hard'"):
-        fb.dagger("hard", demos=fb.collect_demos("easy", episodes=1, seed=0))
+def test_dagger_needs_the_demos_the_policy_learned_from(bc_start):
+    with pytest.raises(ValueError, match="demos must be the Demos"):
+        fb.dagger(bc_start.policy, "hard")
 
 
 def test_relabelling_nothing_is_an_error():

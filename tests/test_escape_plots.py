@@ -11,11 +11,11 @@ import pytest  # noqa: E402
 from plot_checks import draws_on_given_axes
 
 import flappy as fb  # noqa: E402
-from flappy import escape_plots as ep  # noqa: E402
 from flappy import physics as ph  # noqa: E402
 from flappy.dagger import DaggerResult, dagger  # noqa: E402
 from flappy.evaluate import EvalResult  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
+from flappy.plots import escape, flow  # noqa: E402
 
 
 class Bimodal:
@@ -48,59 +48,59 @@ def hard():
     flow = fb.recipes.flow_recipe("hard", demo_episodes=2, epochs=1, eval_episodes=3, record=True)
     bc = fb.BCPolicy()
     fb.train(bc, mse_loss, demos, epochs=1, progress=False)
-    rounds = dagger("hard", rounds=1, rollout_episodes=2, epochs=1, eval_episodes=2, policy=bc, demos=demos)
+    rounds = dagger(bc, demos, rounds=1, rollout_episodes=2, epochs=1, eval_episodes=2)
     return demos, flow, bc, rounds
 
 
 def test_commit_state_is_in_front_of_a_double_pipe_just_inside_the_commit_distance(hard):
-    state = ep.commit_state(hard[0], index=2)
+    state = flow_plots.commit_state(hard[0], index=2)
     assert state.shape == (4,) and state.dtype == np.float32
     assert fb.expert.COMMIT_DISTANCE - 0.03 <= state[0] < fb.expert.COMMIT_DISTANCE
     assert (state[2] - state[1]) * ph.SCREEN_HEIGHT == pytest.approx(ph.DOUBLE_GAP_SEPARATION, abs=1)
     with pytest.raises(ValueError, match="hard-mode"):
-        ep.commit_state(fb.collect_demos("easy", episodes=1, seed=0))
+        flow_plots.commit_state(fb.collect_demos("easy", episodes=1, seed=0))
     with pytest.raises(ValueError, match="index"):
-        ep.commit_state(hard[0], index=10_000)
+        flow_plots.commit_state(hard[0], index=10_000)
 
 
 def test_sample_shares_of_a_bimodal_policy(hard):
-    state = ep.commit_state(hard[0])
-    assert ep.sample_shares(Bimodal(), state) == {"upper": 0.6, "lower": 0.3, "between": 0.1, "outside": 0.0}
-    assert ep.sample_shares(into_the_wall, state, num_samples=7) == {
+    state = flow_plots.commit_state(hard[0])
+    assert flow_plots.sample_shares(Bimodal(), state) == {"upper": 0.6, "lower": 0.3, "between": 0.1, "outside": 0.0}
+    assert flow_plots.sample_shares(into_the_wall, state, num_samples=7) == {
         "upper": 0.0, "lower": 0.0, "between": 1.0, "outside": 0.0}
-    same = ep.sample_chunks(Bimodal(), state, seed=3), ep.sample_chunks(Bimodal(), state, seed=3)
+    same = flow_plots.sample_chunks(Bimodal(), state, seed=3), flow_plots.sample_chunks(Bimodal(), state, seed=3)
     assert np.array_equal(*same), "the same seed must give the same samples"
     with pytest.raises(ValueError, match="double-gap"):
-        ep.sample_shares(Bimodal(), np.array([0.17, 0.5, 0.5, 0.5], dtype=np.float32))
+        flow_plots.sample_shares(Bimodal(), np.array([0.17, 0.5, 0.5, 0.5], dtype=np.float32))
 
 
 def test_a_target_within_gap_half_of_a_centre_is_near_that_gap():
     state = np.array([0.17, 150 / 448, 300 / 448, 0.5], dtype=np.float32)
     last = np.array([150 - 37, 150 + 37, 225, 300 + 37, 300 - 37, 150 - 40, 300 + 40]) / ph.SCREEN_HEIGHT
     chunks = np.repeat(last[:, None], fb.ACTION_CHUNK, axis=1)
-    ends = ep.chunk_ends(state, chunks)
+    ends = flow_plots.chunk_ends(state, chunks)
     assert list(ends) == ["upper", "upper", "between", "lower", "lower", "outside", "outside"]
 
 
 def test_flow_samples_return_their_axes_and_title_the_takeaway(hard):
     demos, flow, bc, _ = hard
-    state = ep.commit_state(demos)
-    draws_on_given_axes(lambda ax: ep.plot_flow_samples(flow.policy, state, demos, bc, num_samples=20, ax=ax))
-    ax = ep.plot_flow_samples(Bimodal(), state, demos, into_the_wall)
+    state = flow_plots.commit_state(demos)
+    draws_on_given_axes(lambda ax: flow_plots.plot_flow_samples(flow.policy, state, demos, bc, num_samples=20, ax=ax))
+    ax = flow_plots.plot_flow_samples(Bimodal(), state, demos, into_the_wall)
     assert ax.get_title() == "Flow samples commit to one gap or the other; BC predicts the wall"
     assert ax.get_ylim()[0] > ax.get_ylim()[1], "screen y is drawn with the top of the screen up"
-    assert ep.plot_flow_samples(into_the_wall, state).get_title() == "100% of the flow samples miss both gaps"
+    assert flow_plots.plot_flow_samples(into_the_wall, state).get_title() == "100% of the flow samples miss both gaps"
 
 
 def test_policy_branches_colour_each_passage_by_the_gap_it_went_through(hard):
     demos, flow, _, _ = hard
-    draws_on_given_axes(lambda ax: ep.plot_policy_branches(flow.result.episodes, ax=ax))
-    passages = fb.plots.double_gap_passages(demos.episodes)
-    assert [ep.passage_outcome(p) for p in passages] == [("upper", "lower")[p["choice"]] for p in passages]
-    ax = ep.plot_policy_branches(demos.episodes)
+    draws_on_given_axes(lambda ax: escape.plot_policy_branches(flow.result.episodes, ax=ax))
+    passages = fb.plots.trap.double_gap_passages(demos.episodes)
+    assert [escape.passage_outcome(p) for p in passages] == [("upper", "lower")[p["choice"]] for p in passages]
+    ax = escape.plot_policy_branches(demos.episodes)
     assert ax.get_title() == "Every passage commits to one gap, and both gaps are used"
     assert sum(int(t.get_text().rsplit("(", 1)[1][:-1]) for t in ax.get_legend().get_texts()) == len(passages)
-    assert ep.plot_policy_branches(demos.episodes, title="mine").get_title() == "mine"
+    assert escape.plot_policy_branches(demos.episodes, title="mine").get_title() == "mine"
 
 
 def _fake_run(means: list[float], relabeler: str) -> DaggerResult:
@@ -110,18 +110,18 @@ def _fake_run(means: list[float], relabeler: str) -> DaggerResult:
 
 def test_dagger_rounds_return_their_axes_and_name_who_escaped(hard):
     rounds = hard[3]
-    draws_on_given_axes(lambda ax: ep.plot_dagger_rounds({"tiny": rounds}, ax=ax))
+    draws_on_given_axes(lambda ax: escape.plot_dagger_rounds({"tiny": rounds}, ax=ax))
     runs = {"deterministic": _fake_run([400, 800, 1000], "deterministic"),
             "stochastic": _fake_run([400, 450, 340], "stochastic")}
-    assert ep.plot_dagger_rounds(runs).get_title() == "DAgger escapes only with a consistent relabeller"
-    assert ep.plot_dagger_rounds({"s": runs["stochastic"]}).get_title() == "No DAgger run escapes the trap"
+    assert escape.plot_dagger_rounds(runs).get_title() == "DAgger escapes only with a consistent relabeller"
+    assert escape.plot_dagger_rounds({"s": runs["stochastic"]}).get_title() == "No DAgger run escapes the trap"
     with pytest.raises(ValueError, match="empty"):
-        ep.plot_dagger_rounds({})
+        escape.plot_dagger_rounds({})
 
 
 def test_results_table_lines_up_every_method_and_difficulty(hard):
     flow, rounds = hard[1], hard[3]
-    table = ep.results_table({"flow matching": {"hard": flow.result}, "DAgger": {"hard": rounds.result}})
+    table = escape.results_table({"flow matching": {"hard": flow.result}, "DAgger": {"hard": rounds.result}})
     lines = table.splitlines()
     assert len(lines) == 4 and len({len(line) for line in lines}) == 1
     assert lines[2].startswith("flow matching") and f"{flow.result.mean:.0f} ± {flow.result.std:.0f}" in lines[2]

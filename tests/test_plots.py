@@ -14,8 +14,9 @@ from plot_checks import draws_on_given_axes
 
 import flappy as fb  # noqa: E402
 from flappy import physics as ph  # noqa: E402
-from flappy import plots, widgets  # noqa: E402
+from flappy import widgets  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
+from flappy.plots import base, chunking, controller, frames, losses, task, trap  # noqa: E402
 from flappy.train import History  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("no_files_no_show")
@@ -34,40 +35,40 @@ def hard():
 def test_scene_plots_return_their_axes(hard):
     demos, _, _, result = hard
     bc = result.episodes[0]
-    draws_on_given_axes(lambda ax: plots.plot_scene(bc, t=bc.length // 2, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_scene(demos.episodes[0], t=300, ax=ax))
+    draws_on_given_axes(lambda ax: task.plot_scene(bc, t=bc.length // 2, ax=ax))
+    draws_on_given_axes(lambda ax: task.plot_scene(demos.episodes[0], t=300, ax=ax))
     for difficulty in fb.env.DIFFICULTIES:
-        draws_on_given_axes(lambda ax, d=difficulty: plots.plot_pipes(d, seed=0, num_pipes=4, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_frame(bc, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_frame(demos.episodes[0], t=10, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_receding_horizon(bc, ax=ax))
+        draws_on_given_axes(lambda ax, d=difficulty: task.plot_pipes(d, seed=0, num_pipes=4, ax=ax))
+    draws_on_given_axes(lambda ax: frames.plot_frame(bc, ax=ax))
+    draws_on_given_axes(lambda ax: frames.plot_frame(demos.episodes[0], t=10, ax=ax))
+    draws_on_given_axes(lambda ax: chunking.plot_receding_horizon(bc, ax=ax))
 
 
 def test_screen_y_is_drawn_with_the_top_of_the_screen_up(hard):
-    ax = plots.plot_pipes("hard", num_pipes=2)
+    ax = task.plot_pipes("hard", num_pipes=2)
     bottom, top = ax.get_ylim()
     assert bottom == ph.SCREEN_HEIGHT and top == 0, "y grows down on the screen, so the axis is inverted"
-    ax = plots.plot_bc_hits_the_wall(hard[0].episodes, hard[3].episodes)
+    ax = trap.plot_bc_hits_the_wall(hard[0].episodes, hard[3].episodes)
     assert ax.get_ylim()[0] > ax.get_ylim()[1]
 
 
 def test_lesson_plots_return_their_axes(hard):
     demos, policy, history, result = hard
-    draws_on_given_axes(lambda ax: plots.plot_pd_response(ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_pd_response(0.8, kd=0.0, reference_kd=None, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_expert_branches(demos.episodes, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_bc_hits_the_wall(demos.episodes, result.episodes, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_commit_targets(demos, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_commit_targets(demos, policy, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_chunk_vs_expert(demos, policy, index=3, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_mse_vs_l1(ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_mse_vs_l1(np.array([0.2, 0.3, 0.9]) * 448, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_training_curves({"hard": history}, ax=ax))
-    draws_on_given_axes(lambda ax: plots.plot_crash_causes({"BC, hard": result}, ax=ax))
+    draws_on_given_axes(lambda ax: controller.plot_pd_response(ax=ax))
+    draws_on_given_axes(lambda ax: controller.plot_pd_response(0.8, kd=0.0, reference_kd=None, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_expert_branches(demos.episodes, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_bc_hits_the_wall(demos.episodes, result.episodes, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_commit_targets(demos, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_commit_targets(demos, policy, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_chunk_vs_expert(demos, policy, index=3, ax=ax))
+    draws_on_given_axes(lambda ax: losses.plot_mse_vs_l1(ax=ax))
+    draws_on_given_axes(lambda ax: losses.plot_mse_vs_l1(np.array([0.2, 0.3, 0.9]) * 448, ax=ax))
+    draws_on_given_axes(lambda ax: losses.plot_training_curves({"hard": history}, ax=ax))
+    draws_on_given_axes(lambda ax: trap.plot_crash_causes({"BC, hard": result}, ax=ax))
 
 
 def test_pd_response_with_the_default_gains_is_the_environment_physics():
-    y, v = plots.pd_response(0.3, steps=50)
+    y, v = controller.pd_response(0.3, steps=50)
     yy, vv = np.array([ph.START_Y]), np.array([0.0])
     for t in range(50):
         yy, vv = ph.step_bird(yy, vv, np.array([0.3]))
@@ -76,19 +77,19 @@ def test_pd_response_with_the_default_gains_is_the_environment_physics():
 
 def test_passages_align_every_double_pipe_and_know_the_experts_choice(hard):
     demos = hard[0]
-    passages = plots.double_gap_passages(demos.episodes)
+    passages = trap.double_gap_passages(demos.episodes)
     assert len(passages) == 10  # 5 double pipes in each 1000-step episode
     assert {p["choice"] for p in passages} == {0, 1}
     for p in passages:
-        assert p["x"].min() >= plots.BEFORE and p["x"].max() <= plots.AFTER
+        assert p["x"].min() >= base.BEFORE and p["x"].max() <= base.AFTER
         last = p["y"][-1]
-        assert abs(abs(last) - plots.HALF) < ph.GAP_HALF, "the expert ends inside the opening it chose"
+        assert abs(abs(last) - base.HALF) < ph.GAP_HALF, "the expert ends inside the opening it chose"
         assert (last < 0) == (p["choice"] == 0)
 
 
 def test_bimodal_targets_put_the_mean_in_the_wall_and_the_median_in_a_mode():
-    targets = plots.bimodal_targets()
-    upper, lower = plots.MODES
+    targets = losses.bimodal_targets()
+    upper, lower = base.MODES
     assert upper + ph.GAP_HALF < targets.mean() < lower - ph.GAP_HALF
     assert abs(np.median(targets) - upper) < ph.GAP_HALF
 
@@ -151,7 +152,7 @@ def test_episode_player_advances_frames(hard):
     for episode in (demos.episodes[0], result.episodes[0]):
         box = widgets.episode_player(episode)
         play, slider = _find(box, W.Play), _find(box, W.IntSlider, "step")
-        assert slider.value == plots.default_step(episode) and play.max == episode.length
+        assert slider.value == frames.default_step(episode) and play.max == episode.length
         first, caption = _find(box, W.Image).value, _find(box, W.HTML).value
         play.value = min(episode.length, play.value + play.step)  # what one tick of Play does
         assert slider.value == play.value
@@ -160,9 +161,9 @@ def test_episode_player_advances_frames(hard):
 
 def test_episode_frame_draws_the_plan_in_front_of_the_bird(hard):
     episode = hard[3].episodes[0]
-    t = plots.default_step(episode)
+    t = frames.default_step(episode)
     plain = fb.env.render_frame(float(episode.bird_y[t]), episode.gaps, t)
-    frame = plots.episode_frame(episode, t)
+    frame = frames.episode_frame(episode, t)
     assert frame.shape == (ph.SCREEN_HEIGHT, ph.SCREEN_WIDTH, 3) and frame.dtype == np.uint8
     changed = np.flatnonzero(np.any(frame != plain, axis=2).any(axis=0))  # columns with overlays
     assert changed.max() > ph.BIRD_X + ph.BIRD_RADIUS, "the plan's dots lie ahead of the bird"
@@ -180,7 +181,7 @@ STILL_FALLING = 0.012 * np.linspace(1.0, 0.3, 30)
 
 
 def test_training_curves_title_follows_the_curves():
-    title = lambda histories: plots.plot_training_curves(histories).get_title()  # noqa: E731
+    title = lambda histories: losses.plot_training_curves(histories).get_title()  # noqa: E731
     assert title({"easy": _history(PLATEAU)}) == "The loss falls fast, then plateaus"
     assert "still falling after 30 epochs" in title({"easy": _history(STILL_FALLING)})
     assert "rises" in title({"easy": _history(PLATEAU[::-1])})
@@ -189,7 +190,7 @@ def test_training_curves_title_follows_the_curves():
     assert both == "Both modes train smoothly: the loss does not warn that hard mode will crash"
     assert "ends higher" in title({"easy": _history(PLATEAU), "hard": _history(1.5 * PLATEAU)})
     assert "hard: the loss is still falling" in title({"easy": _history(PLATEAU), "hard": _history(STILL_FALLING)})
-    assert plots.loss_shape(PLATEAU) == "plateaus" and plots.loss_shape(STILL_FALLING) == "still falling"
+    assert losses.loss_shape(PLATEAU) == "plateaus" and losses.loss_shape(STILL_FALLING) == "still falling"
 
 
 @pytest.mark.parametrize("weight, title", [
@@ -199,71 +200,71 @@ def test_training_curves_title_follows_the_curves():
     (1.0, "Both MSE's and L1's best guesses land in the upper gap"),
 ])
 def test_mse_vs_l1_title_tests_where_the_mean_and_the_median_land(weight, title):
-    targets = plots.bimodal_targets(weight=weight)
-    assert plots.plot_mse_vs_l1(targets, modes=plots.MODES).get_title() == title
+    targets = losses.bimodal_targets(weight=weight)
+    assert losses.plot_mse_vs_l1(targets, modes=base.MODES).get_title() == title
     median = np.median(targets)
-    in_wall = min(plots.MODES) + ph.GAP_HALF < median < max(plots.MODES) - ph.GAP_HALF
+    in_wall = min(base.MODES) + ph.GAP_HALF < median < max(base.MODES) - ph.GAP_HALF
     assert in_wall == (weight == 0.5), "the title's claim about the median is the data's"
 
 
 def test_mse_vs_l1_default_is_the_widgets_opening_picture():
-    assert plots.plot_mse_vs_l1().get_title() == "MSE's best guess lands in the wall; L1's picks the upper gap"
+    assert losses.plot_mse_vs_l1().get_title() == "MSE's best guess lands in the wall; L1's picks the upper gap"
 
 
 def test_commit_targets_axes_and_title_come_from_the_chunk_ends(hard):
     demos, policy = hard[0], hard[1]
-    ax = plots.plot_commit_targets(demos)
+    ax = trap.plot_commit_targets(demos)
     assert ax.get_xlabel() == "number of commit states"
     assert ax.get_ylabel() == "where the chunk ends (px from the wall's centre)"
     mask = fb.data.commit_mask(demos.states)
-    ends = plots._from_wall(demos.states[mask], demos.actions[mask, -1])
-    upper, lower = np.mean(np.abs(ends + plots.HALF) <= ph.GAP_HALF), np.mean(np.abs(ends - plots.HALF) <= ph.GAP_HALF)
+    ends = trap._from_wall(demos.states[mask], demos.actions[mask, -1])
+    upper, lower = np.mean(np.abs(ends + base.HALF) <= ph.GAP_HALF), np.mean(np.abs(ends - base.HALF) <= ph.GAP_HALF)
     assert upper + lower == pytest.approx(1.0), "the expert always ends a committed chunk in an opening"
     assert ax.get_title() == (f"The expert's chunks end at the gaps: {upper:.0%} upper, {lower:.0%} lower, "
                               "0% between")
-    with_bc = plots.plot_commit_targets(demos, policy).get_title()
+    with_bc = trap.plot_commit_targets(demos, policy).get_title()
     assert with_bc.startswith(ax.get_title() + "\nBC's")
-    assert plots.end_shares(np.array([-75.0, 75.0, 0.0, 140.0])) == {
+    assert base.shares(base.gap_place(np.array([-75.0, 75.0, 0.0, 140.0]), -base.HALF, base.HALF)) == {
         "upper": 0.25, "lower": 0.25, "between": 0.25, "outside": 0.25}
 
 
 def test_pd_response_stops_where_the_bird_touches_the_ceiling():
-    y, _ = plots.pd_response(0.1, kd=0.0, steps=80)
-    step, where = plots.edge_crash(y)
+    y, _ = controller.pd_response(0.1, kd=0.0, steps=80)
+    step, where = controller.edge_crash(y)
     assert where == "ceiling" and y[step] - ph.BIRD_RADIUS <= 0 < y[step - 1] - ph.BIRD_RADIUS
-    ax = plots.plot_pd_response(0.1, kd=0.0)
+    ax = controller.plot_pd_response(0.1, kd=0.0)
     assert ax.get_title() == f"Without the brake (kd = 0) the bird overshoots into the ceiling at step {step}"
     bird = next(line for line in ax.get_lines() if line.get_label().startswith("bird"))
     assert bird.get_xdata()[-1] == step, "the curve ends at the crash"
     assert any(line.get_marker() == "x" for line in ax.get_lines())
-    floor = plots.plot_pd_response(0.95, kp=8.0, kd=0.3).get_title()
+    floor = controller.plot_pd_response(0.95, kp=8.0, kd=0.3).get_title()
     assert floor.startswith("With kp 8 and kd 0.3 the bird") and "into the floor at step" in floor
-    assert plots.edge_crash(plots.pd_response(0.25)[0]) is None
+    assert controller.edge_crash(controller.pd_response(0.25)[0]) is None
 
 
 def test_pd_response_names_its_settling_line_and_the_distance_in_pipe_scroll():
-    ax = plots.plot_pd_response()
-    off = np.flatnonzero(np.abs(plots.pd_response(0.25, steps=80)[0] - 0.25 * ph.SCREEN_HEIGHT) > 5)
+    ax = controller.plot_pd_response()
+    off = np.flatnonzero(np.abs(controller.pd_response(0.25, steps=80)[0] - 0.25 * ph.SCREEN_HEIGHT) > 5)
     settle = int(off[-1]) + 1
     assert f"in {settle} steps\n({3 * settle} px of pipe scroll at 3 px/step)" in ax.get_title()
     assert f"settled: within 5 px from step {settle}" in [t.get_text() for t in ax.get_legend().get_texts()]
-    reference = plots.plot_pd_response(0.1)  # damped: fine; the kd = 0 comparison crashes
+    reference = controller.plot_pd_response(0.1)  # damped: fine; the kd = 0 comparison crashes
     labels = [t.get_text() for t in reference.get_legend().get_texts()]
     assert any(label.startswith("same jump with kd = 0: crashes into the ceiling at step") for label in labels)
 
 
 def test_receding_horizon_legend_explains_colours_and_thins_dense_plans(hard):
     dense = widgets.simulate_chunking(hard[1], "easy", chunk=20, execute=1, steps=120)
-    ax = plots.plot_receding_horizon(dense, 0, 100)
+    ax = chunking.plot_receding_horizon(dense, 0, 100)
     legend = ax.get_legend()
     texts = [t.get_text() for t in legend.get_texts()]
     assert "target heights" in legend.get_title().get_text() and "red / purple" in legend.get_title().get_text()
     assert any("lags behind the targets" in t for t in texts)
-    assert f"re-plan every step (every {_ordinal(plots.plan_stride(20, 1))} plan shown)" in texts
+    assert f"re-plan every step (every {_ordinal(chunking.plan_stride(20, 1))} plan shown)" in texts
     replans = next(line for line in ax.get_lines() if line.get_marker() == "v")
-    assert len(replans.get_xdata()) == len(range(0, 101, plots.plan_stride(20, 1)))
-    assert plots.plan_stride(20, 10) == 1 and plots.plan_stride(20, 3) == 4 and plots.plan_stride(5, 1) == 3
-    sparse = plots.plot_receding_horizon(widgets.simulate_chunking(hard[1], "easy", steps=120), 0, 100)
+    assert len(replans.get_xdata()) == len(range(0, 101, chunking.plan_stride(20, 1)))
+    assert chunking.plan_stride(20, 10) == 1 and chunking.plan_stride(20, 3) == 4 and chunking.plan_stride(5, 1) == 3
+    sparse = chunking.plot_receding_horizon(widgets.simulate_chunking(hard[1], "easy", steps=120), 0, 100)
     assert any("(every plan shown)" in t.get_text() for t in sparse.get_legend().get_texts())
 
 
@@ -305,13 +306,3 @@ def test_bimodal_widget_keeps_the_upper_opening_above_the_lower_one():
     upper.value = 100.0
     lower.value = 300.0
     assert (upper.value, lower.value) == (100.0, 300.0), "apart, they move freely"
-
-
-@pytest.mark.parametrize("name, home", [("plot_frame", "frames"), ("episode_frame", "frames"),
-                                        ("plot_pd_response", "pd_plots"), ("pd_response", "pd_plots")])
-def test_pictures_that_moved_out_of_scene_are_still_found_there_with_a_warning(name, home):
-    with pytest.warns(DeprecationWarning, match=f"fb.{home}.{name}"):
-        moved = getattr(fb.scene, name)
-    assert moved is getattr(getattr(fb, home), name)
-    with pytest.raises(AttributeError, match="no attribute 'plot_nothing'"):
-        fb.scene.plot_nothing  # noqa: B018

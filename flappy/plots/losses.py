@@ -2,19 +2,23 @@
 
 Introduced in notebook 04 (the first also drawn by :func:`flappy.widgets.bimodal_mse_widget`).
 Targets and predictions are screen heights in px; two modes are the centres
-of a double pipe's openings (``MODES``), and :func:`flappy.scene.gap_place`
+of a double pipe's openings (``MODES``), and :func:`flappy.plots.base.gap_place`
 names where a guess lands: one of the gaps, or the wall between them.
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.ticker import ScalarFormatter
 
 from flappy import physics as ph
-from flappy.scene import LOWER_COLOR, MODES, UPPER_COLOR, gap_place, new_axes
-from flappy.train import History
+from flappy.plots.base import LOWER_COLOR, MODES, PLACE_WORDS, UPPER_COLOR, WALL_COLOR, gap_place, new_axes
+
+if TYPE_CHECKING:  # only a type here: the pictures do not depend on the training code
+    from flappy.train import History
 
 
 def bimodal_targets(
@@ -31,7 +35,8 @@ def bimodal_targets(
 def _minimisers_title(targets: np.ndarray, mean: float, median: float, modes: tuple[float, float] | None) -> str:
     if modes is None:
         return "MSE picks the mean, L1 the median"
-    at_mean, at_median = gap_place(mean, modes), gap_place(median, modes)
+    lo, hi = sorted(modes)
+    at_mean, at_median = (PLACE_WORDS[str(gap_place(p, lo, hi))] for p in (mean, median))
     if at_mean == at_median == "the wall":
         upper = float(np.mean(np.abs(targets - min(modes)) < np.abs(targets - max(modes))))
         if abs(upper - 0.5) < 0.05:
@@ -77,7 +82,7 @@ def plot_mse_vs_l1(
             ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.1)
             ax.text(centre, height, name, ha="center", fontsize=9, color=color)
         if hi - lo > ph.GAP_HEIGHT:
-            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color="tab:green", alpha=0.15, label="the wall")
+            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color=WALL_COLOR, alpha=0.15, label="the wall")
     counts, edges = np.histogram(targets, bins=np.arange(0, ph.SCREEN_HEIGHT + 1, 4))
     ax.stairs(0.35 * counts / counts.max(), edges, fill=True, color="grey", alpha=0.6,
               label="targets (histogram)")

@@ -12,8 +12,8 @@ from matplotlib.axes import Axes
 
 from flappy import physics as ph
 from flappy.env import render_frame
+from flappy.plots.base import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes
 from flappy.rollout import Episode
-from flappy.scene import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes
 
 # RGB of the plan painted on a frame: executed targets, discarded ones, the expert's, the path flown
 _EXECUTED, _DISCARDED, _EXPERT_PLAN, _TRAIL = (

@@ -11,7 +11,7 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.scene import new_axes, screen_y_axis
+from flappy.plots.base import new_axes, screen_y_axis
 
 
 def pd_response(

@@ -1,81 +1,37 @@
 """The trap's figures: the expert's two branches, BC's averaged plan, how episodes end.
 
-Introduced in notebooks 02 and 05. Each function takes an optional ``ax``,
-draws on it (a new figure when None) and returns it; none calls
-``plt.show()`` or writes a file. The vertical axis is always screen ``y`` with
-0 at the top, drawn inverted so that up is up. Around a double-gap pipe,
-heights are measured from the centre of its wall, so the upper opening is at
--75 px and the lower one at +75 px for every pipe.
-
-Every picture of the series can also be imported from here: this module
-re-exports the drawing pieces of :mod:`flappy.scene`, the frames of
-:mod:`flappy.frames`, the PD response of :mod:`flappy.pd_plots` and the loss
-figures of :mod:`flappy.loss_plots`. The notebooks name the module each
-picture lives in, so that its source is one click away.
+Introduced in notebooks 02 and 05. Around a double-gap pipe, heights are
+measured from the centre of its wall, so the upper opening is at -75 px and
+the lower one at +75 px for every pipe.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-
 import numpy as np
-import torch
 from matplotlib.axes import Axes
-from torch import nn
 
 from flappy import physics as ph
 from flappy.data import Demos, commit_mask
-from flappy.evaluate import EvalResult
-from flappy.frames import default_step, episode_frame, frame_caption, plot_frame  # noqa: F401
-from flappy.loss_plots import (  # noqa: F401  (re-exported, see the docstring)
-    LOSS_SHAPES,
-    bimodal_targets,
-    loss_shape,
-    plot_mse_vs_l1,
-    plot_training_curves,
-)
-from flappy.pd_plots import edge_crash, pd_response, plot_pd_response  # noqa: F401
-from flappy.rollout import Episode
-from flappy.scene import (  # noqa: F401
+from flappy.evaluate import EvalResult, Policy, predict
+from flappy.plots.base import (
+    AFTER,
     BC_COLOR,
+    BEFORE,
     CAUSE_WORDS,
     HALF,
     LOWER_COLOR,
-    MODES,
     UPPER_COLOR,
-    busiest_window,
-    chunk_at,
-    draw_bird,
-    draw_chunks,
-    draw_pipe,
-    draw_world,
-    executed_steps,
+    WALL_COLOR,
+    double_pipe_stage,
     gap_place,
     is_double,
+    legend_below,
     new_axes,
     pipe_left,
-    plan_stride,
-    plot_pipes,
-    plot_receding_horizon,
-    plot_scene,
-    screen_y_axis,
+    shares,
+    wall_y_axis,
 )
-
-Policy = nn.Module | Callable[[np.ndarray], np.ndarray]
-BEFORE, AFTER = -200.0, 90.0  # the window around a double pipe, world px from its left edge
-def wall_y_axis(ax: Axes, extent: float = 160.0) -> Axes:
-    """Screen y relative to a double pipe's wall centre, with the two openings and the wall named."""
-    screen_y_axis(ax, -extent, extent, "screen y from the wall's centre (px)")
-    ax.set_yticks([-HALF, 0, HALF], [f"upper gap\n{-HALF:.0f}", "wall\n0", f"lower gap\n{HALF:.0f}"])
-    return ax
-
-
-def predict(policy: Policy, states: np.ndarray) -> np.ndarray:
-    """Query a policy without gradients: ``(N, 4)`` states -> ``(N, chunk)`` float32 targets."""
-    if isinstance(policy, nn.Module):
-        with torch.no_grad():
-            return policy(torch.as_tensor(np.asarray(states), dtype=torch.float32)).numpy()
-    return np.asarray(policy(np.asarray(states)), dtype=np.float32)
+from flappy.rollout import Episode
 
 
 def double_gap_passages(episodes: list[Episode], crashes_only: bool = False) -> list[dict]:
@@ -112,23 +68,6 @@ def double_gap_passages(episodes: list[Episode], crashes_only: bool = False) -> 
     return passages
 
 
-def _legend_below(ax: Axes) -> None:
-    for line in ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=9,
-                          frameon=False).get_lines():
-        line.set_linewidth(2.5)
-        line.set_alpha(1.0)
-
-
-def _double_pipe_stage(ax: Axes) -> None:
-    """The single pipe before a double pipe and the double pipe itself, around the wall's centre."""
-    draw_pipe(ax, -ph.PIPE_SPACING, 0.0, 0.0, -400, 400)  # the single opening lines up with the wall
-    draw_pipe(ax, 0.0, -HALF, HALF, -400, 400)
-    ax.set_xlim(BEFORE, AFTER)
-    wall_y_axis(ax, 140)
-    ax.set_aspect("equal")
-    ax.set_xlabel("world x from the double pipe (px)")
-
-
 def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend: bool = True) -> Axes:
     """The expert's flights through double-gap pipes, coloured by the gap it chose.
 
@@ -139,7 +78,7 @@ def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend
         episodes: hard-mode expert episodes (with ``commitment``), e.g. ``demos.episodes``.
     """
     ax = new_axes(ax, (7.0, 5.0))
-    _double_pipe_stage(ax)
+    double_pipe_stage(ax)
     passages = [p for p in double_gap_passages(episodes) if p["choice"] >= 0]
     for choice, color, name in ((0, UPPER_COLOR, "upper"), (1, LOWER_COLOR, "lower")):
         mine = [p for p in passages if p["choice"] == choice]
@@ -148,7 +87,7 @@ def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend
                     label=f"expert chose the {name} gap ({len(mine)})" if i == 0 else None)
     ax.set_title("The expert splits between two gaps, from the same approach")
     if legend:
-        _legend_below(ax)
+        legend_below(ax)
     return ax
 
 
@@ -181,7 +120,7 @@ def plot_bc_hits_the_wall(
                 label=f"BC, {len(crashes)} of {len(bc_episodes)} episodes crash here" if i == 0 else None)
         ax.plot(p["x"][-1], p["y"][-1], "x", color=BC_COLOR, ms=7, mew=2, zorder=3)
     ax.set_title("BC aims at the wall: it flies the average of the expert's two branches")
-    _legend_below(ax)
+    legend_below(ax)
     return ax
 
 
@@ -191,21 +130,9 @@ def _from_wall(states: np.ndarray, targets: np.ndarray) -> np.ndarray:
     return (targets - wall.reshape(-1, *[1] * (targets.ndim - 1))) * ph.SCREEN_HEIGHT
 
 
-def end_shares(ends: np.ndarray) -> dict[str, float]:
-    """Which share of chunk ends ``(M,)`` px from the wall's centre lies in each place around a double pipe.
-
-    Keys ``"upper"`` and ``"lower"`` (within ``GAP_HALF`` of an opening's centre,
-    -75 or +75 px), ``"between"`` (the wall between them) and ``"outside"``.
-    """
-    ends = np.asarray(ends, dtype=np.float64)
-    places = np.array([gap_place(float(e), (-HALF, HALF)) for e in ends])
-    names = {"upper": "the upper gap", "lower": "the lower gap", "between": "the wall", "outside": "neither gap"}
-    return {key: float(np.mean(places == place)) if len(ends) else 0.0 for key, place in names.items()}
-
-
-def _ends_words(shares: dict[str, float]) -> str:
-    words = f"{shares['upper']:.0%} upper, {shares['lower']:.0%} lower, {shares['between']:.0%} between"
-    return words + (f", {shares['outside']:.0%} outside" if shares["outside"] >= 0.005 else "")
+def _ends_words(share: dict[str, float]) -> str:
+    words = f"{share['upper']:.0%} upper, {share['lower']:.0%} lower, {share['between']:.0%} between"
+    return words + (f", {share['outside']:.0%} outside" if share["outside"] >= 0.005 else "")
 
 
 def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | None = None) -> Axes:
@@ -215,7 +142,7 @@ def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | N
     histogram, so its vertical axis is the picture's: where the chunk after each
     state of :func:`flappy.data.commit_mask` ends (its last target), from the
     wall's centre; the title gives the shares in each opening and in the wall
-    (:func:`end_shares`).
+    (:func:`flappy.plots.base.gap_place`).
 
     Args:
         demos: hard-mode demos. policy: a trained policy to query at the same states.
@@ -226,16 +153,16 @@ def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | N
     bins = np.arange(-150, 151, 6)
     ax.axhspan(-HALF - ph.GAP_HALF, -HALF + ph.GAP_HALF, color=UPPER_COLOR, alpha=0.08)
     ax.axhspan(HALF - ph.GAP_HALF, HALF + ph.GAP_HALF, color=LOWER_COLOR, alpha=0.08)
-    ax.axhspan(-HALF + ph.GAP_HALF, HALF - ph.GAP_HALF, color="tab:green", alpha=0.12, label="the wall")
+    ax.axhspan(-HALF + ph.GAP_HALF, HALF - ph.GAP_HALF, color=WALL_COLOR, alpha=0.12, label="the wall")
     expert = _from_wall(states, demos.actions[mask, -1])  # (M,) px
     ax.hist(expert, bins=bins, orientation="horizontal", color="grey", label=f"expert, {mask.sum()} commit states")
-    shares = end_shares(expert)
-    at_gaps = "end at the gaps" if shares["upper"] + shares["lower"] >= 0.95 else "end"
-    title = f"The expert's chunks {at_gaps}: {_ends_words(shares)}"
+    expert_shares = shares(gap_place(expert, -HALF, HALF))
+    at_gaps = "end at the gaps" if expert_shares["upper"] + expert_shares["lower"] >= 0.95 else "end"
+    title = f"The expert's chunks {at_gaps}: {_ends_words(expert_shares)}"
     if policy is not None:
         bc = _from_wall(states, predict(policy, states)[:, -1])  # (M,) px
         ax.hist(bc, bins=bins, orientation="horizontal", color=BC_COLOR, alpha=0.8, label="BC at the same states")
-        bc_shares = end_shares(bc)
+        bc_shares = shares(gap_place(bc, -HALF, HALF))
         title += ("\nBC's end in the wall: " if bc_shares["between"] >= 0.5 else "\nBC's: ") + (
             f"{bc_shares['between']:.0%}" if bc_shares["between"] >= 0.5 else _ends_words(bc_shares))
     ax.set_title(title, fontsize=10)

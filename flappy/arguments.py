@@ -1,0 +1,33 @@
+"""Checks of the public arguments: one rule and one message for each kind.
+
+Every public function of the package checks what it is given once, at its
+edge, with these, so that a slip gets the same clear error wherever it is made.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Integral, Real
+
+MAX_SEED = 2**32 - 1  # numpy and torch both accept seeds in [0, 2**32)
+
+
+def positive_int(name: str, value: object) -> int:
+    """``value`` as an int if it is a whole number >= 1, else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+def seed(name: str, value: object) -> int:
+    """``value`` as an int if it is a whole number in [0, 2**32), else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= MAX_SEED:
+        raise ValueError(f"{name} must be an integer in [0, 2**32), got {value!r}")
+    return int(value)
+
+
+def positive_float(name: str, value: object) -> float:
+    """``value`` as a float if it is a finite number > 0, else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value <= 0:
+        raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    return float(value)

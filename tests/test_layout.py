@@ -1,0 +1,78 @@
+"""The package's layout: data flows one way, every module stays readable in one sitting."""
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parents[1] / "flappy"
+BENCHMARKS = PACKAGE.parent / "benchmarks"
+MAX_LINES = 320
+
+
+def module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def imports(path: Path) -> set[str]:
+    """The flappy modules ``path`` imports when it runs (imports under ``if TYPE_CHECKING:`` left out)."""
+    tree = ast.parse(path.read_text())
+    skipped = {id(n) for node in ast.walk(tree) if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.dump(node.test)
+               for n in ast.walk(node)}
+    found = set()
+    for node in ast.walk(tree):
+        if id(node) in skipped:
+            continue
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("flappy"):
+            found.add(node.module)
+            found |= {f"{node.module}.{a.name}" for a in node.names if (PACKAGE.parent / node.module.replace(
+                ".", "/") / f"{a.name}.py").exists()}
+        elif isinstance(node, ast.Import):
+            found |= {a.name for a in node.names if a.name.startswith("flappy")}
+    return found
+
+
+GRAPH = {module_name(p): imports(p) for p in PACKAGE.rglob("*.py")}
+
+
+def test_no_module_imports_itself_back_through_a_circle():
+    state: dict[str, str] = {}
+
+    def visit(name: str, path: list[str]) -> None:
+        if state.get(name) == "done":
+            return
+        assert state.get(name) != "open", "import circle: " + " -> ".join([*path, name])
+        state[name] = "open"
+        for other in GRAPH.get(name, ()):
+            if other != "flappy" and other in GRAPH:
+                visit(other, [*path, name])
+        state[name] = "done"
+
+    for name in GRAPH:
+        visit(name, [])
+
+
+@pytest.mark.parametrize("module, forbidden", [
+    ("flappy.policies", {"flappy.flow", "flappy.train"}),
+    ("flappy.losses", {"flappy.flow", "flappy.train"}),
+    ("flappy.evaluate", {"flappy.flow", "flappy.train"}),
+    ("flappy.train", {"flappy.evaluate", "flappy.flow"}),
+    ("flappy.plots.losses", {"flappy.train"}),
+])
+def test_lower_layers_know_nothing_of_the_ones_above(module, forbidden):
+    assert not GRAPH[module] & forbidden
+
+
+@pytest.mark.parametrize("path", sorted(PACKAGE.rglob("*.py")), ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_every_module_reads_in_one_sitting(path):
+    assert len(path.read_text().splitlines()) <= MAX_LINES
+
+
+def test_benchmarks_do_not_import_each_other():
+    scripts = {p.stem for p in BENCHMARKS.glob("bench_*.py")}
+    for path in BENCHMARKS.glob("*.py"):
+        tree = ast.parse(path.read_text())
+        names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
+        names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
+        assert not names & scripts, f"{path.name} imports another benchmark script"
