@@ -15,7 +15,8 @@ from flappy import physics as ph  # noqa: E402
 from flappy.dagger import DaggerResult, dagger  # noqa: E402
 from flappy.evaluate import EvalResult  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
-from flappy.plots import escape, flow  # noqa: E402
+from flappy.plots import escape  # noqa: E402
+from flappy.plots import flow as flow_plots  # noqa: E402
 
 
 class Bimodal:
