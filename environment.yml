@@ -6,7 +6,7 @@ channels:
   - conda-forge
 dependencies:
   - python=3.11
-  - pytorch>=2.2
+  - pytorch>=2.4
   - pytorch-cpu  # conda-forge's metapackage that selects the CPU build
   - gymnasium>=1.0
   - numpy>=1.24

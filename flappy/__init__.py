@@ -12,7 +12,7 @@ from flappy import recipes
 from flappy.dagger import dagger
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, Demos, collect_demos, window_chunks
 from flappy.env import MAX_STEPS, FlappyBirdEnv, FlappyBirdVectorEnv
-from flappy.evaluate import EvalResult, evaluate, evaluate_expert
+from flappy.evaluate import EvalResult, evaluate, evaluate_expert, predict
 from flappy.expert import DeterministicExpert, Expert
 from flappy.flow import FlowMatchingPolicy, flow_matching_loss
 from flappy.losses import mse_loss
@@ -64,6 +64,7 @@ __all__ = [
     "evaluate_expert",
     "flow_matching_loss",
     "mse_loss",
+    "predict",
     "recipes",
     "train",
     "window_chunks",

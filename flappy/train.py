@@ -150,7 +150,7 @@ def train(
             reinitialise(policy, seed)
         torch.manual_seed(seed)
         shuffle = torch.Generator().manual_seed(seed)
-        optimizer = torch.optim.Adam(policy.parameters(), lr=lr)
+        optimizer = torch.optim.Adam(policy.parameters(), lr=lr, fused=True)  # one kernel for all the weights
         policy.train()
         bar = tqdm(range(epochs), desc="train", disable=not progress, leave=False)
         for epoch in bar:
