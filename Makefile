@@ -6,17 +6,28 @@ VENV ?= .venv
 # Pinned so that a fresh machine installs a known CPU-capable build; override it
 # for another platform, for example: make setup TORCH="torch"
 TORCH ?= torch==2.13.0
+# On a Linux laptop, PyPI's torch is the CUDA build (several GB of nvidia-* wheels). PyTorch's own index
+# has the CPU build (about 200 MB): make setup TORCH_INDEX=https://download.pytorch.org/whl/cpu
+TORCH_INDEX ?=
+TORCH_INDEX_FLAGS := $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX),)
 BIN := $(VENV)/bin
 
 .PHONY: setup lab test lint execute figures exercises bench clean
 
 setup: $(VENV)/.installed
 
+# JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides.
+LAB_OVERRIDES := $(VENV)/share/jupyter/lab/settings/overrides.json
+
 $(VENV)/.installed: pyproject.toml
+	@echo "== building $(VENV): pip, then $(TORCH) (the largest download), then the series and its tools"
 	$(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet "$(TORCH)"
-	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	$(BIN)/python -m pip install --upgrade --progress-bar on pip
+	$(BIN)/python -m pip install --progress-bar on $(TORCH_INDEX_FLAGS) "$(TORCH)"
+	$(BIN)/python -m pip install --progress-bar on -e ".[dev]"
+	mkdir -p $(dir $(LAB_OVERRIDES))
+	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false}}' \
+		> $(LAB_OVERRIDES)
 	touch $@
 
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.

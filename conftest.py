@@ -1,5 +1,8 @@
 """Settings for the kernels that nbval starts to re-execute the lecture notebooks.
 
+At the repository root rather than in notebooks/, so that the folder students
+open in JupyterLab holds only the lessons.
+
 The kernel inherits this process's environment, so what is set here holds
 inside every notebook run by ``pytest`` (``make test``), and nowhere else.
 """
