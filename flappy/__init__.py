@@ -11,7 +11,7 @@ import gymnasium as gym
 from flappy import recipes
 from flappy.dagger import dagger
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, Demos, collect_demos, window_chunks
-from flappy.env import MAX_STEPS, FlappyBirdEnv, FlappyBirdVectorEnv
+from flappy.env import MAX_STEPS, FlappyBirdEnv
 from flappy.evaluate import EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.flow import FlowMatchingPolicy, flow_matching_loss
@@ -19,6 +19,7 @@ from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
 from flappy.rollout import Episode
 from flappy.train import History, train
+from flappy.vector_env import FlappyBirdVectorEnv
 
 __version__ = "0.1.0"
 
@@ -28,7 +29,7 @@ if ENV_ID not in gym.registry:
     gym.register(
         id=ENV_ID,
         entry_point="flappy.env:FlappyBirdEnv",
-        vector_entry_point="flappy.env:FlappyBirdVectorEnv",
+        vector_entry_point="flappy.vector_env:FlappyBirdVectorEnv",
         max_episode_steps=MAX_STEPS,
     )
 

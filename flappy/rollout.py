@@ -2,7 +2,7 @@
 
 Introduced in notebook 02 (the expert's demonstrations) and used again in
 notebook 04 (evaluating a policy). :func:`rollout` steps every episode at once
-in a :class:`~flappy.env.FlappyBirdVectorEnv`; a *controller* turns the batch of
+in a :class:`~flappy.vector_env.FlappyBirdVectorEnv`; a *controller* turns the batch of
 observations into one target per episode at every step.
 """
 
@@ -13,7 +13,8 @@ from typing import Protocol
 
 import numpy as np
 
-from flappy.env import MAX_STEPS, FlappyBirdVectorEnv
+from flappy.env import MAX_STEPS
+from flappy.vector_env import FlappyBirdVectorEnv
 
 
 @dataclass
