@@ -1,7 +1,7 @@
 """Many Flappy Bird episodes stepped at once in numpy: the fast path.
 
 Introduced in notebook 01, used by :func:`flappy.rollout.rollout`. Same rules,
-same state (:class:`flappy.env._World`) and same arithmetic as
+same state (:class:`flappy.world.World`) and same arithmetic as
 :class:`flappy.env.FlappyBirdEnv`.
 """
 
@@ -20,10 +20,10 @@ from flappy.env import (
     _check_render_mode,
     _check_seed,
     _check_targets,
-    _World,
     observation_space,
     render_frame,
 )
+from flappy.world import World
 
 
 class FlappyBirdVectorEnv(VectorEnv):
@@ -68,7 +68,7 @@ class FlappyBirdVectorEnv(VectorEnv):
         self.single_action_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
-        self._world = _World(difficulty, self.num_envs)
+        self._world = World(difficulty, self.num_envs)
         self._rngs: list[np.random.Generator] | None = None
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
 
@@ -95,7 +95,7 @@ class FlappyBirdVectorEnv(VectorEnv):
         seeds = self._seeds(seed)
         if seed is not None or self._rngs is None:
             self._rngs = [seeding.np_random(s)[0] for s in seeds]
-        self._world = _World(self.difficulty, self.num_envs)
+        self._world = World(self.difficulty, self.num_envs)
         for i, rng in enumerate(self._rngs):
             self._world.reset(i, rng)
         self._autoreset[:] = False
