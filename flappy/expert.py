@@ -26,8 +26,11 @@ class Expert:
     gaps; the first time ``dist_to_pipe < 0.18`` it commits, with equal odds,
     to one gap for the rest of that pipe. A new pipe (a new ``(gap1_y, gap2_y)``)
     clears the commitment. The action is an exponential moving average of the
-    raw target: ``a_t = a_{t-1} + 0.15 * (raw_t - a_{t-1})``, starting from the
-    bird's height.
+    raw target: ``a_t = a_{t-1} + 0.15 * (raw_t - a_{t-1})``, starting at the
+    first raw target (``a_0 = raw_0``), clipped to [0, 1] on the way out. As in
+    the course, the midpoint is computed in the observation's dtype (float32 for
+    the env's observations) and the average in float64, so the targets agree
+    with the course expert's to the last bit.
 
     Two ways to use it:
 
@@ -61,7 +64,7 @@ class Expert:
 
     def act(self, obs: np.ndarray) -> float:
         """The target for one observation ``(4,)``; the expert must be ``reset()`` for one env."""
-        obs = np.asarray(obs, dtype=np.float64)
+        obs = np.asarray(obs)
         if obs.shape != (4,):
             raise ValueError(f"act takes one observation of shape (4,), got {obs.shape}; use act_batch for (n, 4)")
         if len(self.smoothed) != 1:
@@ -70,12 +73,14 @@ class Expert:
 
     def act_batch(self, obs: np.ndarray) -> np.ndarray:
         """Targets for a batch of observations ``(n, 4)`` -> ``(n,)`` float64."""
-        obs = np.asarray(obs, dtype=np.float64)
-        if obs.ndim != 2 or obs.shape[1] != 4:
-            raise ValueError(f"act_batch takes observations of shape (n, 4), got {obs.shape}")
-        if len(obs) != len(self.smoothed):
-            self.reset(num_envs=len(obs))
-        dist, gap1, gap2, bird_y = obs.T
+        given = np.asarray(obs)
+        if given.ndim != 2 or given.shape[1] != 4:
+            raise ValueError(f"act_batch takes observations of shape (n, 4), got {given.shape}")
+        if len(given) != len(self.smoothed):
+            self.reset(num_envs=len(given))
+        obs = given.astype(np.float64)
+        dist, gap1, gap2 = obs[:, 0], obs[:, 1], obs[:, 2]
+        midpoint = ((given[:, 1] + given[:, 2]) / 2).astype(np.float64)
         signature = obs[:, 1:3]
         new_pipe = np.any(signature != self.signature, axis=1)
         self.commitment[new_pipe] = UNDECIDED
@@ -86,11 +91,11 @@ class Expert:
         self.commitment[deciding] = self._choose(int(deciding.sum()))
 
         raw = np.where(self.commitment == LOWER, gap2, gap1)
-        raw = np.where(double & (self.commitment == UNDECIDED), (gap1 + gap2) / 2, raw)
+        raw = np.where(double & (self.commitment == UNDECIDED), midpoint, raw)
         start = np.isnan(self.smoothed)
-        self.smoothed[start] = bird_y[start]
-        self.smoothed += SMOOTHING * (raw - self.smoothed)
-        return self.smoothed.copy()
+        self.smoothed[~start] += SMOOTHING * (raw[~start] - self.smoothed[~start])
+        self.smoothed[start] = raw[start]
+        return np.clip(self.smoothed, 0.0, 1.0)
 
     def _choose(self, count: int) -> np.ndarray:
         return np.where(self.rng.random(count) < 0.5, UPPER, LOWER)
