@@ -26,7 +26,8 @@ class Episode:
         actions: ``(T,)`` float32, the executed targets.
         bird_y: ``(T + 1,)`` float64, the bird's centre in px.
         velocity: ``(T + 1,)`` float64, px/step (positive is down).
-        gaps: ``(P, 2)`` float64, the gap centres of this episode's pipes, px.
+        gaps: ``(P, 2)`` float64, the gap centres of every pipe spawned in this
+            episode (including on its last step), in spawn order, px.
         length: ``T``, the number of steps survived (1000 is success).
         crash_cause: ``"ceiling"``, ``"floor"``, ``"pipe"``, ``"between_gaps"``,
             or ``None`` if it reached the step cap.
@@ -107,7 +108,6 @@ def rollout(
         obs_buf[0], y_buf[0], v_buf[0] = obs, env.bird_y, info["velocity"]
     for t in range(max_steps):
         targets = controller(obs, t)
-        gaps_before = env.gaps.copy() if record else None
         obs, _, terminated, truncated, info = env.step(targets)
         if record:
             act_buf[t] = np.clip(targets, 0.0, 1.0)
@@ -117,7 +117,7 @@ def rollout(
             lengths[i] = t + 1
             causes[i] = str(info["crash_cause"][i]) if terminated[i] else None
             if record:
-                gaps[i] = gaps_before[i][~np.isnan(gaps_before[i, :, 0])]
+                gaps[i] = env.gaps[i][~np.isnan(env.gaps[i, :, 0])]  # the ended episode's, till the next step
         done |= ended
         if done.all():
             break
