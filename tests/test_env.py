@@ -10,6 +10,7 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
 import flappy as fb
+from flappy import env as fb_env
 from flappy import physics as ph
 from flappy.data import run_expert
 from flappy.env import OBS_NAMES
@@ -31,7 +32,7 @@ def run_single(difficulty, seed, actions):
 
 
 def docstring_table(doc):
-    rows = re.findall(r"^\s*\|\s*(\d+)\s*\|\s*(\w+)\s*\|\s*([\d.]+)\s*\|\s*([\d.]+)\s*\|", doc, re.M)
+    rows = re.findall(r"^\s*\|\s*(\d+)\s*\|\s*(\w+)\s*\|\s*(-?[\d.]+)\s*\|\s*(-?[\d.]+)\s*\|", doc, re.M)
     return [(int(i), name, float(lo), float(hi)) for i, name, lo, hi in rows]
 
 
@@ -40,8 +41,9 @@ def test_docstring_observation_table_matches_the_space():
     rows = docstring_table(fb.FlappyBirdEnv.__doc__)
     assert [r[0] for r in rows] == list(range(env.observation_space.shape[0]))
     assert tuple(r[1] for r in rows) == OBS_NAMES
-    np.testing.assert_array_equal([r[2] for r in rows], env.observation_space.low)
-    np.testing.assert_array_equal([r[3] for r in rows], env.observation_space.high)
+    np.testing.assert_array_equal(np.float32([r[2] for r in rows]), env.observation_space.low)
+    np.testing.assert_array_equal(np.float32([r[3] for r in rows]), env.observation_space.high)
+    assert fb.FlappyBirdVectorEnv(2).single_observation_space == env.observation_space
     for section in ["Description", "Action Space", "Observation Space", "Rewards", "Starting State",
                     "Episode End", "Arguments", "Version History"]:
         assert f"## {section}" in fb.FlappyBirdEnv.__doc__
@@ -135,13 +137,35 @@ def test_vector_env_autoresets_on_the_next_step():
 def test_episode_is_truncated_at_1000_steps_and_that_counts_as_success():
     env, expert = fb.FlappyBirdEnv("easy"), fb.Expert("easy", seed=0)
     obs, _ = env.reset(seed=0)
+    rewards = []
     for t in range(1, 1001):
         obs, reward, terminated, truncated, info = env.step(expert.act(obs))
+        rewards.append(reward)
         assert not terminated
         assert truncated == (t == 1000)
-    assert reward == 1.0 and "crash_cause" not in info
+    assert "crash_cause" not in info
+    assert sum(rewards) == info["pipes_passed"] == 11 and set(rewards) == {0.0, 1.0}
     with pytest.raises(RuntimeError, match="reset"):
         env.step(0.5)
+
+
+def test_the_reward_is_one_on_the_step_a_pipe_is_passed_and_minus_one_on_a_crash():
+    records = run_single("hard", 0, np.full(1000, 0.5))  # passes pipe 1 (single, centred), crashes at pipe 2
+    rewards = np.array([r[1] for r in records[1:]])
+    passed = np.array([r[4]["pipes_passed"] for r in records])
+    np.testing.assert_array_equal(rewards[:-1], np.diff(passed)[:-1])
+    assert rewards[-1] == -1.0 and records[-1][2]
+    first = int(np.flatnonzero(rewards == 1.0)[0]) + 1  # the step that passed pipe 0
+    assert ph.pipe_x(0, first) + ph.PIPE_HALF_WIDTH < ph.BIRD_X <= ph.pipe_x(0, first - 1) + ph.PIPE_HALF_WIDTH
+
+
+def test_a_crash_on_the_last_allowed_step_is_both_terminated_and_truncated_as_in_the_course():
+    crash_step = len(run_single("easy", 0, np.zeros(300))) - 1
+    env = fb.FlappyBirdEnv("easy", max_episode_steps=crash_step)
+    env.reset(seed=0)
+    for _ in range(crash_step):
+        _, reward, terminated, truncated, info = env.step(0.0)
+    assert terminated and truncated and reward == -1.0 and info["crash_cause"] == "ceiling"
 
 
 @pytest.mark.parametrize(
@@ -156,10 +180,36 @@ def test_flying_into_the_edges_names_the_cause(target, cause):
 def test_between_gaps_and_pipe_crashes_are_told_apart():
     gaps = np.array([[[100.0, 250.0]]])  # one double-gap pipe: openings at 100 and 250 px
     at_pipe = np.array([(ph.FIRST_PIPE_X - ph.BIRD_X) // ph.PIPE_SPEED + 1])
-    cases = {175.0: "between_gaps", 100.0: "", 250.0: "", 320.0: "pipe", 40.0: "pipe"}
+    cases = {175.0: "between_gaps", 100.0: "", 250.0: "", 137.5: "", 137.6: "between_gaps", 320.0: "pipe",
+             40.0: "pipe"}
     for y, cause in cases.items():
         assert ph.crash_cause(np.array([y]), gaps, at_pipe)[0] == cause, y
-    assert ph.crash_cause(np.array([175.0]), gaps, at_pipe - 2)[0] == ""  # not yet inside
+
+
+def test_a_pipe_can_be_hit_while_the_birds_body_overlaps_it_a_90_px_zone_of_30_steps():
+    gaps = np.array([[[100.0, 250.0]]])
+    t = np.arange(300)  # pipe 0 only: pipe 1 reaches the bird later
+    hit = ph.crash_cause(np.full(300, 175.0), np.broadcast_to(gaps, (300, 1, 2)), t) == "between_gaps"
+    centres = ph.pipe_x(0, t[hit])
+    assert hit.sum() == 30 and np.all(np.diff(t[hit]) == 1)
+    assert centres.max() < ph.BIRD_X + ph.BIRD_RADIUS + ph.PIPE_HALF_WIDTH <= centres.max() + ph.PIPE_SPEED
+    assert centres.min() > ph.BIRD_X - ph.BIRD_RADIUS - ph.PIPE_HALF_WIDTH >= centres.min() - ph.PIPE_SPEED
+
+
+def test_the_ceiling_and_floor_are_touched_only_past_the_edge():
+    gaps, t = np.array([[[224.0, 224.0]]] * 4), np.zeros(4, dtype=np.int64)
+    y = np.array([15.0, 14.9, 433.0, 433.1])
+    assert ph.crash_cause(y, gaps, t).tolist() == ["", "ceiling", "", "floor"]
+
+
+def test_dist_to_pipe_dips_below_zero_while_the_bird_is_inside_the_pipe():
+    gaps = np.full((1, 8, 2), 224.0)
+    t = np.arange(600)
+    dist = np.array([ph.observe(np.array([224.0]), gaps, np.array([s]))[0, 0] for s in t])
+    assert dist.min() == np.float32(ph.DIST_TO_PIPE_MIN) and dist.max() == np.float32(ph.DIST_TO_PIPE_MAX)
+    jumps = np.flatnonzero(np.diff(dist) > 0) + 1  # a new pipe becomes the next one
+    np.testing.assert_allclose(dist[jumps], 0.2125, atol=0.004)
+    assert np.all(dist[jumps - 1] < 0)
 
 
 def test_pd_controller_cancels_gravity_and_pushes_both_ways():
@@ -174,22 +224,50 @@ def test_pd_controller_cancels_gravity_and_pushes_both_ways():
     assert y[0] == pytest.approx(0.3 * ph.SCREEN_HEIGHT, abs=1.0) and abs(v[0]) < 0.1
 
 
-def test_pipes_follow_the_published_geometry():
-    rng = np.random.default_rng(0)
-    easy, hard = ph.draw_pipes(rng, "easy", 400), ph.draw_pipes(rng, "hard", 400)
+def draw_many(difficulty, count, seed=0):
+    rng, pending, gaps = np.random.default_rng(seed), None, []
+    for k in range(count):
+        pair, pending = ph.draw_pipe(rng, difficulty, k, pending)
+        gaps.append(pair)
+    return np.array(gaps)
+
+
+def test_pipes_follow_the_course_geometry_double_single_double():
+    easy, hard = draw_many("easy", 400), draw_many("hard", 401)
     np.testing.assert_array_equal(easy[:, 0], easy[:, 1])
     for gaps in (easy, hard):
-        assert gaps.min() >= ph.GAP_MARGIN and gaps.max() <= ph.SCREEN_HEIGHT - ph.GAP_MARGIN
-    single, double = hard[0::2], hard[1::2]
+        np.testing.assert_array_equal(gaps, np.round(gaps))  # whole pixels
+        assert gaps.min() >= ph.GAP_MARGIN and gaps.max() < ph.SCREEN_HEIGHT - ph.GAP_MARGIN
+    assert easy.max() == 390 and hard[0::2, 0].max() == 240  # the tops of rng.integers' half-open ranges
+    double, single = hard[0::2], hard[1::2]
     np.testing.assert_array_equal(single[:, 0], single[:, 1])
-    np.testing.assert_allclose(double[:, 1] - double[:, 0], ph.DOUBLE_GAP_SEPARATION)
-    np.testing.assert_allclose(single[:, 0], double.mean(axis=1))  # centred in front of the wall
+    np.testing.assert_array_equal(double[:, 1] - double[:, 0], ph.DOUBLE_GAP_SEPARATION)
+    np.testing.assert_array_equal(single[:, 0], double[1:].mean(axis=1))  # centred on the next double's wall
+
+
+def test_pipes_are_drawn_one_integer_per_pipe_in_spawn_order_and_reset_without_a_seed_continues():
+    env = fb.FlappyBirdEnv("hard")
+    env.reset(seed=5)
+    for _ in range(600):
+        _, _, terminated, truncated, _ = env.step(0.5)
+        if terminated or truncated:
+            break
+    first = env.gaps[~np.isnan(env.gaps[:, 0])].copy()
+    env.reset()
+    second = env.gaps[: ph.PIPES_AT_RESET].copy()
+    rng, pending, expected = np.random.default_rng(5), None, []
+    for k in range(len(first)):
+        pair, pending = ph.draw_pipe(rng, "hard", k, pending)
+        expected.append(pair)
+    np.testing.assert_array_equal(first, expected)
+    upper = float(rng.integers(*ph.HARD_UPPER_GAP_RANGE))  # the new episode's pipe 0 is the next draw
+    np.testing.assert_array_equal(second[0], [upper, upper + ph.DOUBLE_GAP_SEPARATION])
 
 
 def test_info_carries_velocity_and_the_next_pipe():
     env = fb.FlappyBirdEnv("hard")
     _, info = env.reset(seed=1)
-    assert info["pipe_x"] == ph.FIRST_PIPE_X and info["pipes_passed"] == 0 and not info["double_gap"]
+    assert info["pipe_x"] == ph.FIRST_PIPE_X and info["pipes_passed"] == 0 and info["double_gap"]  # pipe 0: double
     _, _, _, _, info = env.step(0.2)
     assert info["velocity"] < 0 and info["pipe_x"] == ph.FIRST_PIPE_X - ph.PIPE_SPEED
     assert set(info) >= {"velocity", "pipes_passed", "pipe_x", "gap1_px", "gap2_px", "double_gap"}
@@ -207,6 +285,24 @@ def test_rgb_array_frames_are_drawn_with_numpy():
     venv = fb.FlappyBirdVectorEnv(2, render_mode="rgb_array")
     venv.reset(seed=0)
     assert [f.shape for f in venv.render()] == [(448, 800, 3)] * 2
+
+
+@pytest.mark.parametrize("difficulty", DIFFICULTIES)
+def test_the_drawn_bird_overlaps_a_drawn_pipe_only_when_it_crashed(difficulty):
+    expert = fb.DeterministicExpert(difficulty)
+    rng = np.random.default_rng(1)
+    for seed, wobble in [(1, 0.08), (2, 0.15)]:  # wobbling, it grazes gap edges, and crashes
+        env = fb.FlappyBirdEnv(difficulty)
+        obs, _ = env.reset(seed=seed)
+        expert.reset()
+        terminated = truncated = False
+        while not (terminated or truncated):
+            obs, _, terminated, truncated, _ = env.step(np.clip(expert.act(obs) + rng.normal(0, wobble), 0, 1))
+            t = int(env._world.t[0])
+            if ph.overlapping_pipe_index(t) < 0:
+                continue  # no pipe level with the bird
+            overlap = (fb_env.pipe_pixels(env.gaps, t) & fb_env.bird_pixels(env.bird_y)).any()
+            assert overlap <= terminated, (seed, t)
 
 
 @pytest.mark.parametrize("kwargs, match", [
@@ -258,3 +354,31 @@ def test_reset_with_the_same_seed_gives_the_same_episode():
         np.testing.assert_array_equal(oa, ob)
     c = run_single("hard", 8, np.linspace(0.2, 0.8, 400))
     assert not np.array_equal(a[0][0], c[0][0])
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, "10", True])
+def test_max_episode_steps_must_be_a_positive_int_or_none(bad):
+    for make in (lambda: fb.FlappyBirdEnv(max_episode_steps=bad),
+                 lambda: fb.FlappyBirdVectorEnv(2, max_episode_steps=bad)):
+        with pytest.raises(ValueError, match=r"max_episode_steps must be a positive int, or None"):
+            make()
+    assert fb.FlappyBirdEnv(max_episode_steps=None).max_episode_steps is None
+
+
+@pytest.mark.parametrize("bad", [1.5, "x", -1])
+def test_a_seed_that_is_not_a_non_negative_int_is_named_in_the_error(bad):
+    with pytest.raises(ValueError, match=r"seed must be a non-negative int or None, got"):
+        fb.FlappyBirdEnv().reset(seed=bad)
+    venv = fb.FlappyBirdVectorEnv(2)
+    for seed in (bad, [0, bad]):
+        with pytest.raises(ValueError, match=r"seed must be a non-negative int or None, got"):
+            venv.reset(seed=seed)
+
+
+def test_the_vector_env_takes_one_seed_per_sub_env():
+    venv = fb.FlappyBirdVectorEnv(2, "hard")
+    a, _ = venv.reset(seed=[7, 3])
+    b, _ = venv.reset(seed=3)
+    np.testing.assert_array_equal(a[1], b[0])
+    with pytest.raises(ValueError, match="3 seeds for 2 sub-envs"):
+        venv.reset(seed=[1, 2, 3])
