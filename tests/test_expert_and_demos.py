@@ -101,3 +101,14 @@ def test_the_multimodality_is_in_the_hard_demos():
     assert (near1 | near2).mean() > 0.95  # almost nothing in between
     easy = fb.collect_demos("easy", episodes=5, seed=0)
     assert not commit_mask(easy.states).any()
+
+
+@pytest.mark.parametrize("difficulty", ["easy", "hard"])
+def test_the_moving_average_starts_at_the_first_raw_target_not_at_the_bird(difficulty):
+    env, expert = fb.FlappyBirdEnv(difficulty), fb.Expert(difficulty, seed=0)
+    obs, _ = env.reset(seed=1)
+    first = expert.act(obs)
+    raw = obs[1] if difficulty == "easy" else (obs[1] + obs[2]) / 2  # far from pipe 0: a double's midpoint
+    assert first == float(raw) and first != float(obs[3])
+    obs, *_ = env.step(first)
+    assert expert.act(obs) == first  # same raw target: the average stays on it from the start
