@@ -68,12 +68,11 @@ def expert_chunks(expert: Expert, episodes: list[Episode], chunk: int = ACTION_C
     needs no simulation of the bird: feed a fresh expert, for
     ``k = 0 .. chunk - 1``, the observation of the pipes at step ``t + k``
     (``physics.observe`` on the episode's gaps), with its moving average
-    starting from the target executed at ``t - 1`` (the bird's height at
-    ``t = 0``, as the expert itself starts). That start is the expert's own
-    memory when it flies: relabelling an expert's episode gives back its
-    chunks exactly. Starting every label at the bird's height instead would
-    teach the policy the sluggish first steps of a fresh expert at every
-    query, and it then arrives late at pipes far below or above the last one.
+    starting from the target executed at ``t - 1`` (at ``t = 0`` from its
+    first raw target, as the expert itself starts). That start is the expert's
+    own memory when it flies: relabelling an expert's episode gives back its
+    chunks exactly. Starting every label afresh instead would teach the policy
+    the first steps of a fresh expert at every query, not what the expert flies.
 
     All visited states of all episodes are labelled in one batch, each by its
     own fresh copy of the expert (its own coin flip, for the stochastic expert).
@@ -94,7 +93,7 @@ def expert_chunks(expert: Expert, episodes: list[Episode], chunk: int = ACTION_C
     for i, episode in enumerate(episodes):
         t = np.arange(episode.length)  # (T,)
         y = episode.bird_y[: episode.length]  # (T,) px
-        starts.append(np.concatenate([y[:1] / ph.SCREEN_HEIGHT, episode.actions[:-1]]))  # (T,)
+        starts.append(np.concatenate([[np.nan], episode.actions[:-1]]))  # (T,) NaN: starts at its first raw target
         gaps = np.broadcast_to(episode.gaps, (episode.length, *episode.gaps.shape))  # (T, P, 2)
         future_obs.append(np.stack([ph.observe(y, gaps, t + k) for k in range(chunk)], axis=1))  # (T, chunk, 4)
         ids.append(np.full(episode.length, i, dtype=np.int64))

@@ -37,7 +37,7 @@ def test_scene_plots_return_their_axes(hard):
     bc = result.episodes[0]
     draws_on_given_axes(lambda ax: task.plot_scene(bc, t=bc.length // 2, ax=ax))
     draws_on_given_axes(lambda ax: task.plot_scene(demos.episodes[0], t=300, ax=ax))
-    for difficulty in fb.env.DIFFICULTIES:
+    for difficulty in fb.physics.DIFFICULTIES:
         draws_on_given_axes(lambda ax, d=difficulty: task.plot_pipes(d, seed=0, num_pipes=4, ax=ax))
     draws_on_given_axes(lambda ax: frames.plot_frame(bc, ax=ax))
     draws_on_given_axes(lambda ax: frames.plot_frame(demos.episodes[0], t=10, ax=ax))

@@ -89,8 +89,8 @@ def legend_below(ax: Axes) -> None:
 
 
 def pipe_left(k: int) -> float:
-    """World x of pipe ``k``'s left edge, px: ``880 + 200 k``."""
-    return float(ph.FIRST_PIPE_X + ph.PIPE_SPACING * k)
+    """World x of pipe ``k``'s left edge, px: its centre ``880 + 200 k`` minus the 30 px half width."""
+    return float(ph.FIRST_PIPE_X + ph.PIPE_SPACING * k - ph.PIPE_HALF_WIDTH)
 
 
 def is_double(gaps: np.ndarray) -> np.ndarray:

@@ -35,10 +35,10 @@ def pd_response(
 def edge_crash(y: np.ndarray) -> tuple[int, str] | None:
     """The first step at which the bird's edge touches the top or bottom, and which: ``(t, "ceiling")``.
 
-    The rule of :func:`flappy.physics.crash_cause`: the ceiling when ``y - BIRD_RADIUS <= 0``, the floor when
-    ``y + BIRD_RADIUS >= SCREEN_HEIGHT``. None if the bird of heights ``y (T,)`` px never touches either.
+    The rule of :func:`flappy.physics.crash_cause`: the ceiling when ``y - BIRD_RADIUS < 0``, the floor when
+    ``y + BIRD_RADIUS > SCREEN_HEIGHT``. None if the bird of heights ``y (T,)`` px never touches either.
     """
-    ceiling, floor = y - ph.BIRD_RADIUS <= 0, y + ph.BIRD_RADIUS >= ph.SCREEN_HEIGHT
+    ceiling, floor = y - ph.BIRD_RADIUS < 0, y + ph.BIRD_RADIUS > ph.SCREEN_HEIGHT
     hit = np.flatnonzero(ceiling | floor)
     return None if len(hit) == 0 else (int(hit[0]), "ceiling" if ceiling[hit[0]] else "floor")
 

@@ -6,7 +6,6 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.env import FlappyBirdVectorEnv
 from flappy.plots.base import (
     chunk_at,
     draw_bird,
@@ -18,6 +17,7 @@ from flappy.plots.base import (
     pipe_left,
 )
 from flappy.rollout import Episode
+from flappy.vector_env import FlappyBirdVectorEnv
 
 
 def plot_scene(episode: Episode, t: int = 0, ax: Axes | None = None) -> Axes:

@@ -53,7 +53,9 @@ def double_gap_passages(episodes: list[Episode], crashes_only: bool = False) -> 
     passages = []
     for episode in episodes:
         x = episode.world_x()  # (T + 1,)
-        end = int(ph.next_pipe_index(np.array([episode.length]))[0])  # the pipe it was at when it ended
+        at_end = np.array([episode.length])
+        hit = int(ph.overlapping_pipe_index(at_end)[0])  # the pipe it crashed into, or -1
+        end = hit if hit >= 0 else int(ph.next_pipe_index(at_end)[0])  # else the pipe ahead when it ended
         for k in np.flatnonzero(is_double(episode.gaps)):
             rel = x - pipe_left(int(k))
             crashed = episode.crash_cause is not None and k == end
