@@ -3,8 +3,9 @@
 Every checker is a function ``check_x(answer) -> CheckResult`` wrapped by
 :func:`checker`, which fixes every random seed, silences warnings, and turns
 anything the student's code raises into a verdict instead of a crash:
-``NotImplementedError`` reads "not attempted", any other exception "incorrect"
-with its type and message.
+``NotImplementedError`` reads "not attempted", any other exception, ``SystemExit``
+included, "incorrect" with its type and message. Only ``KeyboardInterrupt`` (the
+student pressing stop) passes through.
 """
 
 from __future__ import annotations
@@ -71,7 +72,7 @@ class NotAttempted(Exception):
 class StudentRaised(Exception):
     """The student's code raised ``error`` while the checker did ``what``."""
 
-    def __init__(self, error: Exception, what: str):
+    def __init__(self, error: BaseException, what: str):
         super().__init__(what)
         self.error = error
         self.what = what
@@ -107,7 +108,9 @@ def call(fn: Callable[..., Any], *args: Any, what: str, **kwargs: Any) -> Any:
             f"{what} still raises `NotImplementedError`{detail}. Replace the `raise "
             "NotImplementedError(...)` line with your answer, then run this cell again."
         ) from None
-    except Exception as err:
+    except KeyboardInterrupt:
+        raise
+    except BaseException as err:  # SystemExit from a stray sys.exit() too: a verdict, never an escape
         raise StudentRaised(err, what) from None
 
 
@@ -147,8 +150,8 @@ def shape_of(value: Any) -> str:
     return str(tuple(int(n) for n in shape))
 
 
-def checker(exercise: str, hint_name: str) -> Callable[[Callable[[Any], str]], Callable[[Any], CheckResult]]:
-    """Wrap ``body(answer) -> message`` into a checker that always returns a :class:`CheckResult`.
+def checker(exercise: str, hint_name: str) -> Callable[[Callable[..., str]], Callable[..., CheckResult]]:
+    """Wrap ``body(*answers) -> message`` into a checker that always returns a :class:`CheckResult`.
 
     The body raises :class:`Incorrect` or :class:`NotAttempted` to give another
     verdict. It runs with every random generator seeded (and restored after),
@@ -156,13 +159,13 @@ def checker(exercise: str, hint_name: str) -> Callable[[Callable[[Any], str]], C
     """
     nudge = f'Stuck? `fb.checks.hint("{hint_name}")` gives a nudge.'
 
-    def decorate(body: Callable[[Any], str]) -> Callable[[Any], CheckResult]:
+    def decorate(body: Callable[..., str]) -> Callable[..., CheckResult]:
         @functools.wraps(body)
-        def check(answer: Any) -> CheckResult:
+        def check(*answers: Any) -> CheckResult:
             try:
                 with _seeded(), warnings.catch_warnings(), torch.enable_grad():
                     warnings.simplefilter("ignore")
-                    message = body(answer)
+                    message = body(*answers)
                 return CheckResult(exercise, "correct", message)
             except NotAttempted as err:
                 return CheckResult(exercise, "not_attempted", f"{err} {nudge}")
@@ -174,7 +177,9 @@ def checker(exercise: str, hint_name: str) -> Callable[[Callable[[Any], str]], C
                 return CheckResult(
                     exercise, "not_attempted", f"Your answer raises {error_text(err)}. {nudge}"
                 )
-            except Exception as err:  # a checker must never crash on an answer, however odd
+            except KeyboardInterrupt:
+                raise
+            except BaseException as err:  # a checker must never crash on an answer, however odd
                 return CheckResult(
                     exercise, "incorrect", f"Checking your answer failed with {error_text(err)}. {nudge}"
                 )
