@@ -1,73 +1,23 @@
 """Checker of the MSE loss exercise (notebook 04): ``mse_loss(policy, s_batch, a_batch)``.
 
 The right loss is ``mean_{i,k} (policy(s)[i, k] - a[i, k])^2``, a scalar tensor
-with a gradient. The checker hands the student's function a probe policy: a
-linear map with exactly representable outputs that records what it is called
-with, so each value it returns can be matched to one known mistake.
+with a gradient. The checker hands the student's function a probe policy
+(:mod:`flappy.checks.loss_probe`), so each value it returns can be matched to
+one known mistake.
 """
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 from typing import Any
 
 import numpy as np
 import torch
-from torch import nn
 
+from flappy.checks.loss_probe import Case, Probe
 from flappy.checks.result import Incorrect, StudentRaised, call, checker, kind, shape_of
 
 _MEAN = "the mean of the squared errors over the batch and the chunk"
-
-
-class _Probe(nn.Module):
-    """``state @ weight + bias``; remembers every input it was called with, and how many calls went through
-    ``policy(x)`` (``__call__``, which runs the hooks) rather than ``policy.forward(x)``."""
-
-    def __init__(self, weight: torch.Tensor, bias: torch.Tensor):
-        super().__init__()
-        self.weight = nn.Parameter(weight.clone())  # (state_dim, chunk)
-        self.bias = nn.Parameter(bias.clone())  # (chunk,)
-        self.inputs: list[torch.Tensor] = []
-        self.called = 0
-        self.register_forward_pre_hook(self._count)
-
-    def _count(self, module: nn.Module, args: tuple) -> None:
-        self.called += 1
-
-    @property
-    def forward_called_directly(self) -> bool:
-        return len(self.inputs) > self.called
-
-    def forward(self, state: torch.Tensor) -> torch.Tensor:
-        self.inputs.append(state)
-        return state @ self.weight + self.bias  # (B, chunk)
-
-
-class _Case:
-    """A batch on a quarter-unit grid: predictions, targets and squared errors are exact in float32."""
-
-    def __init__(self, batch: int, state_dim: int, chunk: int, seed: int):
-        rng = np.random.default_rng(seed)
-        self.s = torch.tensor(rng.integers(-2, 3, (batch, state_dim)), dtype=torch.float32)  # (B, S)
-        self.w = torch.tensor(rng.integers(-2, 3, (state_dim, chunk)) / 4, dtype=torch.float32)  # (S, C)
-        self.b = torch.tensor(rng.integers(0, 5, chunk) / 4, dtype=torch.float32)  # (C,)
-        self.a = torch.tensor(rng.integers(0, 5, (batch, chunk)) / 4, dtype=torch.float32)  # (B, C)
-        self.p = (self.s @ self.w + self.b).double()  # (B, C)
-        self.d = self.p - self.a.double()  # (B, C)
-        self.mse = float(self.d.pow(2).mean())
-        self.where = f"For a batch of {batch} states and chunks of length {chunk},"
-
-    def run(self, fn: Callable[..., Any]) -> tuple[Any, _Probe, bool]:
-        """Call ``fn(probe, s, a)``: its result, the probe, and whether torch warned of broadcasting."""
-        probe = self.probe = _Probe(self.w, self.b)  # kept, to tell what an answer that raised did
-        with warnings.catch_warnings(record=True) as caught:
-            warnings.simplefilter("always")
-            loss = call(
-                fn, probe, self.s.clone(), self.a.clone(), what="`mse_loss(policy, s_batch, a_batch)`"
-            )
-        return loss, probe, any("broadcast" in str(w.message) for w in caught)
 
 
 _NOT_ON_STATES = (
@@ -76,7 +26,7 @@ _NOT_ON_STATES = (
 )
 
 
-def _called_on_states(probe: _Probe, case: _Case) -> bool:
+def _called_on_states(probe: Probe, case: Case) -> bool:
     return any(x.shape == case.s.shape and torch.equal(x.detach().float(), case.s) for x in probe.inputs)
 
 
@@ -86,7 +36,7 @@ _FIXED_CHUNK = (
 )
 
 
-def _mistakes(case: _Case) -> list[tuple[float, str]]:
+def _mistakes(case: Case) -> list[tuple[float, str]]:
     d, (batch, chunk) = case.d, case.d.shape
     grid = (
         (case.p[:, None, :] - case.a.double()[None, :, :]).pow(2).mean()
@@ -148,19 +98,35 @@ def _mistakes(case: _Case) -> list[tuple[float, str]]:
     ]
 
 
-def _check_value(loss: Any, probe: _Probe, warned: bool, case: _Case) -> torch.Tensor:
+def _huber_not_half(fn: Callable[..., Any] | None) -> bool:
+    """Whether ``fn``, half the MSE on errors below 1, is a Huber loss: it is where errors exceed 1."""
+    wide = Case(batch=5, state_dim=4, chunk=20, seed=14, wide=True)
+    try:
+        value = float(torch.as_tensor(wide.run(fn)[0]).detach().double())
+    except Exception:
+        return False
+    d = wide.d
+    huber = float(torch.where(d.abs() < 1, 0.5 * d.pow(2), d.abs() - 0.5).mean())
+    return bool(np.isclose(value, huber, rtol=1e-4, atol=1e-7))
+
+
+def _check_value(
+    loss: Any, probe: Probe, warned: bool, case: Case, fn: Callable[..., Any] | None = None
+) -> torch.Tensor:
     where = case.where
     if loss is None:
         raise Incorrect(f"{where} your loss returned `None`: did you forget the `return`?")
-    if isinstance(loss, (float, int, np.floating, np.integer)):
+    if isinstance(loss, (np.ndarray, np.generic)):
+        raise Incorrect(
+            f"{where} your loss returned a numpy value (`{type(loss).__name__}`), not a tensor: `.numpy()` (after "
+            "`.detach()`) or an `np.` function leaves torch, and numpy has no gradients, so `loss.backward()` "
+            "cannot train the policy. Compute the loss with torch operations and return the tensor."
+        )
+    if isinstance(loss, (bool, float, int)):
         raise Incorrect(
             f"{where} your loss returned a Python {type(loss).__name__}, not a tensor. `.item()` or "
             "`float()` throws the gradient away, so `loss.backward()` cannot train the policy; return the "
             "tensor itself."
-        )
-    if isinstance(loss, np.ndarray):
-        raise Incorrect(
-            f"{where} your loss returned a numpy array; numpy has no gradients. Compute it in torch."
         )
     if not isinstance(loss, torch.Tensor):
         raise Incorrect(f"{where} your loss returned {kind(loss)}; it must return one scalar tensor.")
@@ -193,15 +159,16 @@ def _check_value(loss: Any, probe: _Probe, warned: bool, case: _Case) -> torch.T
     value = float(loss.detach())
     if not np.isclose(value, case.mse, rtol=1e-4, atol=1e-7):
         for wrong, why in _mistakes(case):
-            if np.isclose(value, wrong, rtol=1e-4, atol=1e-7):
-                raise Incorrect(
-                    f"{where} your loss is {value:.4f} while {_MEAN} is {case.mse:.4f}: it {why}."
-                )
+            if not np.isclose(value, wrong, rtol=1e-4, atol=1e-7):
+                continue
+            if why.startswith("is half") and fn is not None and _huber_not_half(fn):
+                continue  # every error here is below 1, where a Huber loss is half the MSE
+            raise Incorrect(f"{where} your loss is {value:.4f} while {_MEAN} is {case.mse:.4f}: it {why}.")
         raise Incorrect(f"{where} your loss is {value:.4f}; {_MEAN} is {case.mse:.4f}.")
     return loss
 
 
-def _check_gradient(loss: torch.Tensor, probe: _Probe, case: _Case) -> None:
+def _check_gradient(loss: torch.Tensor, probe: Probe, case: Case) -> None:
     where = case.where
     if not loss.requires_grad or loss.grad_fn is None:
         raise Incorrect(
@@ -232,7 +199,7 @@ def _check_gradient(loss: torch.Tensor, probe: _Probe, case: _Case) -> None:
 
 def _compares(fn: Callable[..., Any]) -> str | None:
     """Which wrong pair ``fn`` compares, found where the state and chunk sizes happen to agree."""
-    case = _Case(batch=5, state_dim=3, chunk=3, seed=13)
+    case = Case(batch=5, state_dim=3, chunk=3, seed=13)
     try:
         loss, _, _ = case.run(fn)
         value = float(torch.as_tensor(loss).detach().double())
@@ -266,7 +233,7 @@ def check_mse_loss(fn: Any) -> str:
     """Check the student's ``mse_loss(policy, s_batch, a_batch) -> scalar tensor``."""
     if not callable(fn) or isinstance(fn, type):
         raise Incorrect(f"Pass your function itself, `check_mse_loss(mse_loss)`; got {kind(fn)}.")
-    main = _Case(batch=5, state_dim=4, chunk=20, seed=11)
+    main = Case(batch=5, state_dim=4, chunk=20, seed=11)
     try:
         loss, probe, warned = main.run(fn)
     except StudentRaised as err:
@@ -275,7 +242,7 @@ def check_mse_loss(fn: Any) -> str:
             why = _NOT_ON_STATES
         if why is None and "Boolean value of Tensor" in err.text:
             why = _LOSS_CLASS
-        if why is None and isinstance(err.error, AttributeError) and "_Probe" in err.text:
+        if why is None and isinstance(err.error, AttributeError) and "Probe" in err.text:
             why = (
                 "Your loss reaches into an attribute of one particular policy class. Call the policy itself, "
                 "`policy(s_batch)`, so that the loss works for every policy."
@@ -285,9 +252,9 @@ def check_mse_loss(fn: Any) -> str:
         raise
     if _compares(fn) == _STATES_VS_ACTIONS:
         raise Incorrect(_STATES_VS_ACTIONS)
-    _check_gradient(_check_value(loss, probe, warned, main), probe, main)
+    _check_gradient(_check_value(loss, probe, warned, main, fn), probe, main)
     direct = probe.forward_called_directly
-    single = _Case(batch=5, state_dim=4, chunk=1, seed=12)  # (B, 1) shapes: where a stray squeeze broadcasts
+    single = Case(batch=5, state_dim=4, chunk=1, seed=12)  # (B, 1) shapes: where a stray squeeze broadcasts
     loss, probe, warned = single.run(fn)
     _check_gradient(_check_value(loss, probe, warned, single), probe, single)
     note = (
