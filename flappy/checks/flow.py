@@ -85,6 +85,11 @@ def check_flow_pair(fn: Any) -> str:
         if value.shape != right_x.shape:
             raise Incorrect(f"Your `{name}` has shape {shape_of(value)}; expected (4, 20). {_BROADCAST}")
     if not _same(x_t, right_x):
+        if not bool(torch.isfinite(x_t).all()):
+            raise Incorrect(
+                "Your `x_t` is infinite or NaN for some t in [0, 1]: it divides by something that is 0 there. "
+                "The point on the path is `(1 - t) x0 + t x1`, with no division."
+            )
         row = "At t = 0 your `x_t` should be the noise `x0`"
         if _same(x_t, t * x0 + (1 - t) * x1):
             raise Incorrect(
@@ -99,6 +104,20 @@ def check_flow_pair(fn: Any) -> str:
             "point a fraction t of the way along the straight line from `x0` (t = 0) to `x1` (t = 1)."
         )
     if not _same(v, right_v):
+        finite = torch.isfinite(v).all(dim=1)  # (4,)
+        if not bool(finite.all()):
+            bad = ", ".join(f"{float(t[i]):g}" for i in range(len(t)) if not finite[i])
+            ok = all(_same(v[i], right_v[i]) for i in range(len(t)) if finite[i])
+            same = (
+                " For every other t it equals `x1 - x0`: rewrite it without the division, as that constant."
+                if ok and bool(finite.any())
+                else ""
+            )
+            raise Incorrect(
+                f"Your `v_target` is infinite or NaN at t = {bad}: it divides by something that is 0 there, "
+                f"such as `1 - t` at t = 1 (t is drawn from [0, 1], so that end does occur).{same} The velocity "
+                "is the derivative of `x_t` with respect to `t`, finite everywhere."
+            )
         if _same(v, x0 - x1):
             raise Incorrect(
                 "Your `v_target` is `x0 - x1`, the wrong sign: the velocity points from the noise towards "

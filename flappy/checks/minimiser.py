@@ -29,6 +29,14 @@ def _mse(p: float, targets: np.ndarray) -> float:
 def _as_number(result: Any, where: str) -> float:
     if result is None:
         raise Incorrect(f"{where} your function returned `None`: did you forget the `return`?")
+    if isinstance(result, (str, bytes)):
+        raise Incorrect(
+            f"{where} your function returned the text {str(result)[:20]!r}, a `{type(result).__name__}`, not a "
+            "number: formatting (`f\"{...:.4f}\"`, `str(...)`) is for printing. Return the number itself; the "
+            "next cells compute with it."
+        )
+    if isinstance(result, bool):
+        raise Incorrect(f"{where} your function returned `{result}`, a truth value, not a number.")
     if isinstance(result, torch.Tensor):
         result = result.detach().cpu().numpy()
     if isinstance(result, (list, tuple)) or (isinstance(result, np.ndarray) and result.ndim > 0):
@@ -42,9 +50,12 @@ def _as_number(result: Any, where: str) -> float:
             "for every target."
         )
     try:
-        return float(result)
+        value = float(result)
     except (TypeError, ValueError):
         raise Incorrect(f"{where} your function returned {kind(result)}, not a number.") from None
+    if not np.isfinite(value):
+        raise Incorrect(f"{where} your function returned {value}, not a finite number.")
+    return value
 
 
 def _diagnose(value: float, targets: np.ndarray, where: str) -> None:
@@ -100,6 +111,12 @@ def check_mse_minimiser(fn: Any) -> str:
         where += ","
         given = targets.copy()
         value = _as_number(call(fn, given, what="`best_constant(targets)`"), where)
+        if given.shape != targets.shape or not np.array_equal(given, targets):
+            raise Incorrect(
+                f"{where} your function changes the `targets` array it is given, in place (`targets.sort()`, "
+                "`targets[:] = ...`, `targets -= ...`): the caller's data is damaged. Read the targets without "
+                "modifying them (`np.sort(targets)` returns a sorted copy)."
+            )
         _diagnose(value, targets, where)
     return (
         "The constant that minimises the mean squared error is the mean of the targets. On two clusters it "

@@ -176,12 +176,14 @@ def check_window_chunks(fn: Any) -> str:
     if note:
         raise Incorrect(f"{where} your windows hold the right values, but {note}")
 
-    kept = actions.copy()
+    shuffled = np.array([3, 0, 6, 1, 7, 2, 5, 4], dtype=np.float32)  # unsorted: an in-place sort shows
+    kept = shuffled.copy()
     call(fn, kept, chunk=_CHUNK, what="`window_chunks(actions, chunk=3)`")
-    if not np.array_equal(kept, actions):
+    if kept.shape != shuffled.shape or not np.array_equal(kept, shuffled):
         raise Incorrect(
-            "Your function changes the `actions` array it is given (in place); a caller still needs them. "
-            "Read from `actions` and build new rows instead."
+            f"For `actions = {fmt(shuffled)}` your function changes the `actions` array it is given, in place "
+            f"(now {fmt(kept)}): a caller still needs them. Read from `actions` (`np.sort(actions)` returns a "
+            "copy) and build new rows instead."
         )
 
     episode = np.random.default_rng(7).random(45).astype(np.float32)  # targets in (0, 1), like the expert's
