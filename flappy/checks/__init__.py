@@ -8,7 +8,8 @@ and shows one deterministic verdict, a :class:`CheckResult`: *correct*; *not
 attempted yet* (the answer still raises ``NotImplementedError``); or
 *incorrect*, naming the first thing wrong, why it matters and how to fix it,
 with one concrete counterexample. A checker never raises on a wrong answer.
-``hint(name)`` gives a nudge without the answer.
+``hint(name)`` gives a nudge without the answer. ``reflection(text)`` is no
+checker: it shows a free-text answer next to a model answer, with no verdict.
 
 | checker | exercise | notebook |
 |---|---|---|
@@ -16,7 +17,8 @@ with one concrete counterexample. A checker never raises on a wrong answer.
 | :func:`check_bc_policy` | ``BCPolicy.__init__`` and ``forward`` | 03 |
 | :func:`check_mse_loss` | ``mse_loss(policy, s_batch, a_batch)`` | 04 |
 | :func:`check_mse_minimiser` | ``best_constant(targets)`` | 04 |
-| :func:`check_writeup` | why MSE-BC crashes in hard mode | 05 |
+| :func:`check_trap_answers` | the trap in three answers: ``trap_answers()`` | 05 |
+| :func:`reflection` | why MSE-BC crashes, in the student's words: shown next to a model answer, not graded | 05 |
 | :func:`check_flow_pair` | ``flow_pair(x0, x1, t)`` | flow matching |
 """
 
@@ -25,9 +27,10 @@ from flappy.checks.hints import HINTS, Hint, hint
 from flappy.checks.loss import check_mse_loss
 from flappy.checks.minimiser import check_mse_minimiser
 from flappy.checks.policy import check_bc_policy
+from flappy.checks.reflection import reflection
 from flappy.checks.result import STATUSES, CheckResult
+from flappy.checks.trap import check_trap_answers
 from flappy.checks.windows import check_window_chunks
-from flappy.checks.writeup import check_writeup
 
 __all__ = [
     "HINTS",
@@ -38,7 +41,8 @@ __all__ = [
     "check_flow_pair",
     "check_mse_loss",
     "check_mse_minimiser",
+    "check_trap_answers",
     "check_window_chunks",
-    "check_writeup",
     "hint",
+    "reflection",
 ]

@@ -51,11 +51,13 @@ HINTS: dict[str, tuple[str, ...]] = {
         "Differentiate `L(p)` with respect to `p`, set the derivative to zero and solve. Which familiar "
         "statistic of the targets comes out?",
     ),
-    "writeup": (
-        "Look at what the expert does at a double gap, from one and the same state, over many episodes.",
-        "Recall what the best constant under a squared error was in the previous exercise, and apply it to "
-        "the expert's targets at that state.",
-        "Now say where that prediction steers the bird, relative to the two gaps, and what is there.",
+    "trap_answers": (
+        "(a): scroll back to 'One state, three chunks'. From that one state, where do the expert's chunks end, "
+        "over many episodes?",
+        "(b): Exercise 4.2 found the constant that minimises the mean squared error to a set of targets. Apply "
+        "it to targets of which half are at 150 px and half at 300 px.",
+        "(c): each opening spans 37.5 px above and below its centre. Is your answer to (b) inside either one? "
+        "And does an MSE-trained policy ever predict two different chunks for one state?",
     ),
     "flow_pair": (
         "The path is a straight line from the noise `x0` (at t = 0) to the data `x1` (at t = 1). What is the "
@@ -100,7 +102,7 @@ def hint(name: Any, level: int = 1) -> Hint:
     Args:
         name: the exercise, one of ``HINTS`` (``"window_chunks"``, ``"bc_policy_init"``, ...),
             or its checker (``hint(check_mse_loss)``).
-        level: 1 for the gentlest hint; past the last one, the last one.
+        level: 1 for the gentlest hint; past the last one, the last one, which then says how many there are.
 
     Returns:
         a :class:`Hint` that displays itself.
@@ -115,5 +117,8 @@ def hint(name: Any, level: int = 1) -> Hint:
     if not isinstance(level, int) or level < 1:
         raise ValueError(f"level counts from 1, got {level!r}")
     texts = HINTS[key]
-    level = min(level, len(texts))
+    if level > len(texts):
+        only = f"(There {'is' if len(texts) == 1 else 'are'} only {len(texts)} hint{'s' * (len(texts) != 1)} for " \
+            f"{key}, not {level}; this is the last one.) "
+        return Hint(key, len(texts), len(texts), only + texts[-1])
     return Hint(key, level, len(texts), texts[level - 1])
