@@ -37,9 +37,9 @@ from flappy.data import ACTION_CHUNK
 def _notes(policy: nn.Module, hidden: list[str]) -> str:
     """The "One thing to know" notes on a right network unlike the notes': its hidden activation, Dropout."""
     notes = []
-    other = sorted({name for name in hidden if name not in ("ReLU", "ReLU6")})
+    other = sorted({name for name in hidden if name and name not in ("ReLU", "ReLU6")})
     if other:
-        named = join([f"`{n}`" for n in other if n]) or "an activation other than ReLU"
+        named = join([f"`{n}`" for n in other])
         notes.append(
             f"your hidden layers use {named}; that works, but the notes (and `fb.BCPolicy`) use ReLU, so your "
             "numbers will differ a little from theirs."

@@ -49,14 +49,16 @@ def check_structure(policy: nn.Module) -> list[str] | None:
     if found is None:
         return None
     *hidden, output = found
+    output = "nothing" if output == "scaling" else output
     if output in _OUTPUT:
         raise Incorrect(f"On 64 states your policy's outputs {_OUTPUT[output]}.")
     for k, name in enumerate(hidden):
         where = f"between your {_ORDINAL[k]} and {_ORDINAL[k + 1]} Linear layers"
-        if name == "nothing":
+        if name in ("nothing", "scaling"):
+            how = "unchanged" if name == "nothing" else "only scaled and shifted per feature (no activation)"
             raise Incorrect(
                 f"There is no activation {where}: the input of the {_ORDINAL[k + 1]} is the output of the "
-                f"{_ORDINAL[k]}, unchanged (or only scaled). Two Linears in a row collapse into one, so your "
+                f"{_ORDINAL[k]}, {how}. Two Linears in a row collapse into one, so your "
                 f"network has one hidden layer fewer than it looks. Put a ReLU after each hidden Linear: {LAYERS}."
             )
         if name in SATURATING:

@@ -119,7 +119,10 @@ OUTPUT_FUNCTIONS: dict[str, Function] = {
 
 
 def name_of(z: torch.Tensor, x: torch.Tensor, functions: dict[str, Function]) -> str | None:
-    """The name of the function that maps ``z`` to ``x``: one of ``functions``, ``"nothing"``, or None."""
+    """The function that maps ``z`` to ``x``: a name of ``functions``, ``"nothing"``, ``"scaling"``, or None.
+
+    ``"scaling"`` is a per-feature ``a * z + b``, such as a BatchNorm: as linear as nothing at all.
+    """
     if z.shape != x.shape:
         return None
     if torch.allclose(x, z, rtol=1e-4, atol=1e-5):
@@ -130,7 +133,7 @@ def name_of(z: torch.Tensor, x: torch.Tensor, functions: dict[str, Function]) ->
     if _leaky(z, x):
         return "LeakyReLU"
     if _affine(z, x):
-        return "nothing"
+        return "scaling"
     return None
 
 
