@@ -31,7 +31,7 @@ def _as_number(result: Any, where: str) -> float:
         raise Incorrect(f"{where} your function returned `None`: did you forget the `return`?")
     if isinstance(result, (str, bytes)):
         raise Incorrect(
-            f"{where} your function returned the text {str(result)[:20]!r}, a `{type(result).__name__}`, not a "
+            f"{where} your function returned the text {str(result)[:6]!r}..., a `{type(result).__name__}`, not a "
             "number: formatting (`f\"{...:.4f}\"`, `str(...)`) is for printing. Return the number itself; the "
             "next cells compute with it."
         )

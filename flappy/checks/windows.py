@@ -121,7 +121,8 @@ def _diagnose(got: np.ndarray, actions: np.ndarray, chunk: int, where: str) -> N
             f"{shape}: one row per step. The last `chunk - 1` windows would run past the end of the episode "
             "(padded or wrapped around); keep only the `T - chunk + 1` full windows."
         )
-    if 0 < got.shape[0] < rows and np.allclose(got, expected[::chunk][: got.shape[0]], atol=1e-6):
+    strided = expected[::chunk][: got.shape[0]]
+    if 0 < got.shape[0] < rows and got.shape == strided.shape and np.allclose(got, strided, atol=1e-6):
         raise Incorrect(
             f"{shape}. Your windows do not overlap: they start every `chunk` steps. A window starts at every "
             "step `t`, so consecutive rows share `chunk - 1` actions."
