@@ -6,6 +6,7 @@ Usage::
     python -m flappy.exercises --force           # replace edited copies too, after a backup into .backup/
     python -m flappy.exercises --check           # exit 1 if a copy is stale or missing, or leaks an answer
     python -m flappy.exercises --check --strict  # also exit 1 on edited copies and unknown notebooks (CI)
+    python -m flappy.exercises --nbgrader DIR    # write the nbgrader course into DIR (nothing else)
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from flappy.exercises.nbgrader_course import write_course
 from flappy.exercises.notebooks import DEFAULT_SRC, lecture_notebooks
 from flappy.exercises.sync import FORCE, Written, backup_hint, check_student_copies, student_dir, write_student_copies
 
@@ -45,7 +47,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--strict", action="store_true", help="with --check: edited copies and unknown notebooks are problems too"
     )
+    parser.add_argument(
+        "--nbgrader", type=Path, metavar="DIR", help="write the nbgrader course into DIR instead of the copies"
+    )
     args = parser.parse_args(argv)
+    if args.nbgrader is not None:
+        try:
+            sources = write_course(args.src, args.nbgrader)
+        except (FileNotFoundError, ValueError) as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 2
+        print(f"wrote the nbgrader course {args.nbgrader.as_posix()}/: nbgrader_config.py and {len(sources)} "
+              f"assignment(s) in source/: {', '.join(p.parent.name for p in sources)}")
+        return 0
     if args.check and args.force:
         parser.error("--check writes nothing, so --force means nothing with it")
     dst = student_dir(args.src, args.dst)

@@ -1,0 +1,210 @@
+"""The series as an nbgrader course: cell metadata, determinism, and real nbgrader grading it end to end."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+from exercise_notebooks import lecture_notebook
+from nbformat.v4 import new_code_cell, new_markdown_cell
+
+from flappy.exercises.__main__ import main
+from flappy.exercises.nbgrader_course import (
+    COURSE_ID,
+    EXECUTE_TIMEOUT,
+    MANUAL_POINTS,
+    POINTS,
+    check_calls,
+    course_notebook,
+    write_course,
+)
+from flappy.exercises.notebooks import lecture_notebooks
+from flappy.exercises.strip import BEGIN_RE, END_RE, has_markers, lecturer_only
+
+REPO = Path(__file__).resolve().parents[1]
+NOTEBOOKS = REPO / "notebooks"
+CHEAP = ("02_imitation_and_the_expert", "04_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
+
+
+def grading(cell) -> dict:
+    return cell.metadata["nbgrader"]
+
+
+def test_cells_become_answers_tests_and_read_only_cells():
+    nb = lecture_notebook()
+    nb.cells[2].source = "fb.checks.check_bc_policy(TinyPolicy)"
+    nb.cells.insert(3, new_markdown_cell("Equivalent answers...", metadata={"slideshow": {"slide_type": "notes"}}))
+    nb.cells.append(new_code_cell("reflection = '''\n### BEGIN SOLUTION\nIt averages.\n### END SOLUTION\n'''"))
+    course = course_notebook(nb, 3, "03_tiny.ipynb")
+    kinds = [
+        (cell.cell_type, grading(cell)["grade_id"], grading(cell)["solution"], grading(cell)["grade"],
+         grading(cell)["locked"], grading(cell).get("points"))
+        for cell in course.cells
+    ]
+    assert kinds == [
+        ("markdown", "locked_tiny-0", False, False, True, None),
+        ("code", "exercise_3_1_2", True, False, False, None),  # autograded answer: a check follows it
+        ("code", "locked_tiny-2", False, False, True, None),  # the check cell: read-only, still gives feedback
+        ("code", "test_3_1_2_check_bc_policy", False, True, True, POINTS["check_bc_policy"]),
+        ("markdown", "exercise_3_3", True, True, False, MANUAL_POINTS),  # free text: graded by hand
+        ("code", "exercise_3_4", True, True, False, MANUAL_POINTS),  # no fb.checks call in the next code cell
+        ("code", "exercise_3_5", True, True, False, MANUAL_POINTS),  # nothing follows
+    ]
+    assert course.cells[3].source == (
+        'result = fb.checks.check_bc_policy(TinyPolicy)\nassert result.status == "correct", result.message'
+    )
+    assert "### BEGIN SOLUTION" in course.cells[1].source, "nbgrader strips the regions itself"
+    assert all(cell.get("outputs", []) == [] for cell in course.cells)
+
+
+def test_every_check_call_gets_its_test_and_unknown_checkers_a_default():
+    assert check_calls("r = fb.checks.check_a(x)\nprint(fb.checks.check_b(y, z=1))\nfb.checks.hint('a')") == [
+        ("check_a", "fb.checks.check_a(x)"),
+        ("check_b", "fb.checks.check_b(y, z=1)"),
+    ]
+    nb = nbformat.v4.new_notebook(cells=[
+        new_code_cell("a = '''\n### BEGIN SOLUTION\nx\n### END SOLUTION\n'''"),
+        new_code_cell("fb.checks.check_new(a)\nfb.checks.check_new(a)"),
+    ])
+    tests = [c for c in course_notebook(nb, 5).cells if grading(c)["grade"] and not grading(c)["solution"]]
+    assert [grading(c)["grade_id"] for c in tests] == ["test_5_1_check_new", "test_5_1_check_new_2"]
+    assert [grading(c)["points"] for c in tests] == [1, 1]
+
+
+def test_the_course_is_deterministic_and_covers_every_exercise(tmp_path, capsys):
+    assert main(["--src", str(NOTEBOOKS), "--nbgrader", str(tmp_path / "a")]) == 0
+    assert "wrote the nbgrader course" in capsys.readouterr().out
+    write_course(NOTEBOOKS, tmp_path / "b")
+    files = sorted(p.relative_to(tmp_path / "a") for p in (tmp_path / "a").rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(tmp_path / "b") for p in (tmp_path / "b").rglob("*") if p.is_file())
+    for name in files:
+        assert (tmp_path / "a" / name).read_bytes() == (tmp_path / "b" / name).read_bytes()
+    with_exercises = [p for p in lecture_notebooks(NOTEBOOKS) if any(map(has_markers, nbformat.read(p, 4).cells))]
+    assert [p.parent.name for p in sorted((tmp_path / "a" / "source").glob("*/*.ipynb"))] == [
+        p.stem for p in with_exercises
+    ]
+    config = (tmp_path / "a" / "nbgrader_config.py").read_text()
+    assert f"c.Execute.timeout = {EXECUTE_TIMEOUT}" in config and repr(COURSE_ID) in config
+    for path in with_exercises:
+        course = nbformat.read(tmp_path / "a" / "source" / path.stem / path.name, as_version=4)
+        assert all(lecturer_only(cell) is None and "nbgrader" in cell.metadata for cell in course.cells)
+        code = [c for c in course.cells if c.cell_type == "code"]
+        tests = [c for c in code if grading(c)["grade"] and not grading(c)["solution"]]
+        calls = [call for c in code if grading(c)["locked"] and not grading(c)["grade"] for call in check_calls(c.source)]
+        assert len(tests) == len(calls) >= 1, path.name
+
+
+# End to end: real nbgrader generates, autogrades and validates the course.
+
+
+def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    done = subprocess.run(
+        [sys.executable, "-m", "nbgrader", *args], cwd=course, capture_output=True, text=True, env=env, timeout=1800
+    )
+    assert done.returncode == 0, f"nbgrader {' '.join(args)}:\n{done.stdout}\n{done.stderr}"
+    return done
+
+
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    pytest.importorskip("nbgrader")
+    root = tmp_path_factory.mktemp("course")
+    for source in write_course(NOTEBOOKS, root):
+        nbgrader(root, "generate_assignment", source.parent.name)
+    return root
+
+
+def _answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """The released notebook with every answer cell typed in as the lecture notebook has it."""
+    answers = {grading(c)["grade_id"]: c.source for c in source.cells if grading(c)["solution"]}
+    for cell in release.cells:
+        if cell.metadata.get("nbgrader", {}).get("solution"):
+            cell.source = answers[grading(cell)["grade_id"]]
+    return release
+
+
+def _wrong(answered: nbformat.NotebookNode) -> tuple[nbformat.NotebookNode, str]:
+    """``answered`` with the last autograded answer made wrong (``return None``), and that answer's grade id."""
+    cell = [c for c in answered.cells if grading(c).get("solution") and not grading(c)["grade"]][-1]
+    lines, out, inside = cell.source.split("\n"), [], False
+    for line in lines:
+        begin = BEGIN_RE.match(line)
+        if begin:
+            out.append(f"{begin['indent']}return None")
+            inside = True
+        elif END_RE.match(line):
+            inside = False
+        elif not inside:
+            out.append(line)
+    cell.source = "\n".join(out)
+    return answered, grading(cell)["grade_id"]
+
+
+def _points(source: nbformat.NotebookNode, after: str | None = None) -> float:
+    """The autograded points of ``source``, or only of the tests that follow the answer ``after``."""
+    total, counting = 0.0, after is None
+    for cell in source.cells:
+        meta = grading(cell)
+        if after is not None and meta.get("solution"):
+            counting = meta["grade_id"] == after
+        if counting and meta["grade"] and not meta["solution"]:
+            total += meta["points"]
+    return total
+
+
+ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
+               if any(map(has_markers, nbformat.read(p, as_version=4).cells))]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("assignment", ASSIGNMENTS)
+def test_nbgrader_grades_blank_wrong_and_right_submissions(course, assignment):
+    from nbgrader.api import Gradebook
+
+    started = time.perf_counter()
+    name = f"{assignment}.ipynb"
+    source = nbformat.read(course / "source" / assignment / name, as_version=4)
+    release = nbformat.read(course / "release" / assignment / name, as_version=4)
+    released_text = (course / "release" / assignment / name).read_text()
+    assert "### BEGIN SOLUTION" not in released_text and "### END SOLUTION" not in released_text
+    answered = _answered(nbformat.read(course / "release" / assignment / name, as_version=4), source)
+    full = _points(source)
+    submissions = {"blank": (release, 0.0), "answers": (answered, full)}
+    if assignment in CHEAP:
+        wrong, spoiled = _wrong(_answered(nbformat.read(course / "release" / assignment / name, as_version=4), source))
+        submissions["wrong"] = (wrong, full - _points(source, after=spoiled))
+    for student, (nb, _) in submissions.items():
+        folder = course / "submitted" / student / assignment
+        folder.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, folder / name)
+    nbgrader(course, "autograde", assignment)
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
+        scores = {student: gb.find_submission(assignment, student).code_score for student in submissions}
+        assert gb.find_assignment(assignment).max_code_score == full > 0
+    assert scores == {student: expected for student, (_, expected) in submissions.items()}
+    if "wrong" in submissions:
+        assert 0 < scores["wrong"] < full or full - _points(source, after=spoiled) == 0
+    if assignment in CHEAP:
+        validated = nbgrader(course, "validate", str(course / "submitted" / "answers" / assignment / name))
+        assert "Success! Your notebook passes all the tests." in validated.stdout, validated.stdout
+    print(f"{assignment}: {time.perf_counter() - started:.0f} s for {len(submissions)} submissions")
+
+
+def test_the_config_sets_what_nbgrader_needs_to_run_unattended(tmp_path):
+    from traitlets.config import Config
+
+    write_course(NOTEBOOKS, tmp_path / "course")
+    config, path = Config(), tmp_path / "course" / "nbgrader_config.py"
+    namespace = {"get_config": lambda: config, "__file__": str(path)}
+    exec(compile(path.read_text(), str(path), "exec"), namespace)
+    assert config.CourseDirectory.root == str(tmp_path / "course")
+    assert config.CourseDirectory.db_url == f"sqlite:///{tmp_path / 'course' / 'gradebook.db'}"
+    assert config.CourseDirectory.course_id == COURSE_ID
+    assert config.Execute.timeout == config.ExecutePreprocessor.timeout == EXECUTE_TIMEOUT
+    assert namespace["ASSIGNMENTS"] == ASSIGNMENTS
