@@ -8,7 +8,7 @@ VENV ?= .venv
 TORCH ?= torch==2.13.0
 BIN := $(VENV)/bin
 
-.PHONY: setup lab test lint execute figures exercises bench clean
+.PHONY: setup lab test lint execute figures exercises course bench clean
 
 setup: $(VENV)/.installed
 
@@ -32,7 +32,7 @@ test: setup           ## unit tests, checker tests, notebook sync, nbval over ev
 lint: setup
 	$(BIN)/python -m ruff check flappy tests benchmarks
 
-execute: setup        ## re-execute every lecture notebook in place, then refresh the student copies
+execute: setup        ## re-execute every lecture notebook in place, then refresh the student copies (edits kept)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.record_timing=False \
 		notebooks/[0-9]*.ipynb
 	$(BIN)/python -m flappy.exercises
@@ -40,8 +40,11 @@ execute: setup        ## re-execute every lecture notebook in place, then refres
 figures: setup        ## regenerate figures/
 	$(BIN)/python -m flappy.figures
 
-exercises: setup      ## regenerate the student copies in notebooks/exercises/
+exercises: setup      ## regenerate the student copies in notebooks/exercises/ (a student's edited copies are kept)
 	$(BIN)/python -m flappy.exercises
+
+course: setup         ## write the nbgrader course into course/ (ignored by git); see docs/nbgrader.md
+	$(BIN)/python -m flappy.exercises --nbgrader course
 
 bench: setup          ## the timings the README quotes
 	$(BIN)/python benchmarks/bench_bc.py

@@ -95,7 +95,8 @@ def test_the_course_is_deterministic_and_covers_every_exercise(tmp_path, capsys)
         assert all(lecturer_only(cell) is None and "nbgrader" in cell.metadata for cell in course.cells)
         code = [c for c in course.cells if c.cell_type == "code"]
         tests = [c for c in code if grading(c)["grade"] and not grading(c)["solution"]]
-        calls = [call for c in code if grading(c)["locked"] and not grading(c)["grade"] for call in check_calls(c.source)]
+        checks = [c for c in code if grading(c)["locked"] and not grading(c)["grade"]]
+        calls = [call for c in checks for call in check_calls(c.source)]
         assert len(tests) == len(calls) >= 1, path.name
 
 
@@ -208,3 +209,39 @@ def test_the_config_sets_what_nbgrader_needs_to_run_unattended(tmp_path):
     assert config.CourseDirectory.course_id == COURSE_ID
     assert config.Execute.timeout == config.ExecutePreprocessor.timeout == EXECUTE_TIMEOUT
     assert namespace["ASSIGNMENTS"] == ASSIGNMENTS
+
+
+@pytest.mark.slow
+def test_a_free_text_answer_is_graded_by_hand(tmp_path):
+    pytest.importorskip("nbgrader")
+    from nbgrader.api import Gradebook
+
+    src = tmp_path / "notebooks"
+    src.mkdir()
+    cells = [
+        new_code_cell("import numpy as np\nimport flappy as fb"),
+        new_code_cell(
+            "def best_constant(targets):\n    ### BEGIN SOLUTION: the minimiser\n    return float(np.mean(targets))\n"
+            "    ### END SOLUTION"
+        ),
+        new_code_cell("fb.checks.check_mse_minimiser(best_constant)"),
+        new_markdown_cell("Why the mean?\n\n### BEGIN SOLUTION\nIts derivative vanishes there.\n### END SOLUTION"),
+    ]
+    lecture = nbformat.v4.new_notebook(cells=cells, metadata={"kernelspec": {"name": "python3", "language": "python",
+                                                                            "display_name": "Python 3"}})
+    nbformat.write(lecture, src / "07_tiny.ipynb")
+    course = tmp_path / "course"
+    (source,) = write_course(src, course)
+    nbgrader(course, "generate_assignment", "07_tiny")
+    released = nbformat.read(course / "release" / "07_tiny" / "07_tiny.ipynb", as_version=4)
+    assert "YOUR ANSWER HERE" in released.cells[4].source and "derivative" not in released.cells[4].source
+    folder = course / "submitted" / "ada" / "07_tiny"
+    folder.mkdir(parents=True)
+    nbformat.write(_answered(released, nbformat.read(source, as_version=4)), folder / "07_tiny.ipynb")
+    nbgrader(course, "autograde", "07_tiny")
+    validated = nbgrader(course, "validate", str(folder / "07_tiny.ipynb"))
+    assert "Success! Your notebook passes all the tests." in validated.stdout
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
+        submission = gb.find_submission("07_tiny", "ada")
+        assert (submission.code_score, submission.max_code_score) == (POINTS["check_mse_minimiser"],) * 2
+        assert submission.max_written_score == MANUAL_POINTS and submission.needs_manual_grade
