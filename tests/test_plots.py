@@ -78,7 +78,7 @@ def test_pd_response_with_the_default_gains_is_the_environment_physics():
 def test_passages_align_every_double_pipe_and_know_the_experts_choice(hard):
     demos = hard[0]
     passages = trap.double_gap_passages(demos.episodes)
-    assert len(passages) == 10  # 5 double pipes in each 1000-step episode
+    assert len(passages) == 12  # 6 double pipes (0, 2, ..., 10) in each 1000-step episode
     assert {p["choice"] for p in passages} == {0, 1}
     for p in passages:
         assert p["x"].min() >= base.BEFORE and p["x"].max() <= base.AFTER

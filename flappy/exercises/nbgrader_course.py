@@ -51,7 +51,7 @@ POINTS = {
     "check_bc_policy": 3,  # 3.1-3.2 BCPolicy
     "check_mse_loss": 2,  # 4.1 mse_loss
     "check_mse_minimiser": 1,  # 4.2 best_constant
-    "check_writeup": 2,  # 5.1 the writeup
+    "check_trap_answers": 2,  # 5.1 the trap in three answers (the 5.2 reflection is graded by hand)
     "check_flow_pair": 2,  # 6.1 flow_pair
 }
 DEFAULT_POINTS = 1  # a checker the table does not list yet
