@@ -82,9 +82,9 @@ def test_passages_align_every_double_pipe_and_know_the_experts_choice(hard):
     assert {p["choice"] for p in passages} == {0, 1}
     for p in passages:
         assert p["x"].min() >= base.BEFORE and p["x"].max() <= base.AFTER
-        last = p["y"][-1]
-        assert abs(abs(last) - base.HALF) < ph.GAP_HALF, "the expert ends inside the opening it chose"
-        assert (last < 0) == (p["choice"] == 0)
+        inside = p["y"][np.argmin(np.abs(p["x"] - ph.PIPE_HALF_WIDTH))]  # level with the pipe's centre
+        assert abs(abs(inside) - base.HALF) < ph.GAP_HALF, "the expert flies through the opening it chose"
+        assert (inside < 0) == (p["choice"] == 0)
 
 
 def test_bimodal_targets_put_the_mean_in_the_wall_and_the_median_in_a_mode():
