@@ -6,12 +6,12 @@ then window each episode into pairs ``(s_t, [a_t, ..., a_{t+19}])``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from flappy.expert import COMMIT_DISTANCE, DOUBLE_GAP_MIN, Expert
-from flappy.physics import check_difficulty
 from flappy.rollout import Episode, rollout
 
 ACTION_CHUNK = 20  # targets predicted per policy query
@@ -87,11 +87,18 @@ def commit_mask(states: np.ndarray, window: float = 0.03) -> np.ndarray:
     return double & (dist < COMMIT_DISTANCE) & (dist >= COMMIT_DISTANCE - window)
 
 
-def demos_from_episodes(episodes: list[Episode], difficulty: str, chunk: int = ACTION_CHUNK) -> Demos:
-    """Window recorded episodes into a :class:`Demos` of (state, chunk) pairs."""
+def demos_from_episodes(
+    episodes: list[Episode], difficulty: str, chunk: int = ACTION_CHUNK, window: Callable | None = None
+) -> Demos:
+    """Window recorded episodes into a :class:`Demos` of (state, chunk) pairs.
+
+    ``window(actions, chunk)`` makes each episode's chunks; :func:`window_chunks`
+    by default (notebook 02 passes the student's own).
+    """
+    window = window_chunks if window is None else window
     states, actions, ids, steps = [], [], [], []
     for i, episode in enumerate(episodes):
-        chunks = window_chunks(episode.actions, chunk)  # (T - chunk + 1, chunk)
+        chunks = np.asarray(window(episode.actions, chunk), dtype=np.float32)  # (T - chunk + 1, chunk)
         states.append(episode.obs[: len(chunks)])
         actions.append(chunks)
         ids.append(np.full(len(chunks), i, dtype=np.int64))
@@ -133,7 +140,9 @@ def run_expert(expert: Expert, episodes: int, seed: int) -> list[Episode]:
     return result.episodes
 
 
-def collect_demos(difficulty: str, episodes: int = 5, seed: int = 0, expert: Expert | None = None) -> Demos:
+def collect_demos(
+    difficulty: str, episodes: int = 5, seed: int = 0, expert: Expert | None = None, window: Callable | None = None
+) -> Demos:
     """Run the expert and window its episodes into (state, 20-step chunk) pairs.
 
     Environment episode ``i`` is seeded ``seed + i``; the expert's coin flips are
@@ -145,12 +154,12 @@ def collect_demos(difficulty: str, episodes: int = 5, seed: int = 0, expert: Exp
         seed: the seed of everything random.
         expert: another demonstrator (for example a ``DeterministicExpert``);
             by default ``Expert(difficulty, seed=seed)``.
+        window: the windowing function, :func:`window_chunks` by default.
 
     Returns:
         :class:`Demos` with ``states (N, 4)``, ``actions (N, 20)`` float32.
     """
-    check_difficulty(difficulty)
-    expert = Expert(difficulty, seed=seed) if expert is None else expert
+    expert = Expert(difficulty, seed=seed) if expert is None else expert  # Expert checks the difficulty
     if expert.difficulty != difficulty:
         raise ValueError(f"the expert is for {expert.difficulty!r} but demos are for {difficulty!r}")
-    return demos_from_episodes(run_expert(expert, episodes, seed), difficulty)
+    return demos_from_episodes(run_expert(expert, episodes, seed), difficulty, window=window)

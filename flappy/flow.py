@@ -19,6 +19,7 @@ Sampling integrates ``dx/dt = v_theta(x, t, s)`` from ``t = 0`` (noise) to
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import torch
 from torch import nn
@@ -41,6 +42,9 @@ SAMPLE_STEPS = 10
 # raw [0, 1] 17% (hard mode 934); [-1, 1] 4% (958); this scale 3% (964).
 ACTION_CENTRE = 0.5
 ACTION_SCALE = 0.25
+
+
+PairFn = Callable[[torch.Tensor, torch.Tensor, torch.Tensor], tuple[torch.Tensor, torch.Tensor]]
 
 
 def flow_pair(x0: torch.Tensor, x1: torch.Tensor, t: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -186,7 +190,9 @@ class FlowMatchingPolicy(nn.Module):
         return self.sample(state)  # (B, 4) -> (B, 20)
 
 
-def flow_matching_loss(policy: FlowMatchingPolicy, s_batch: torch.Tensor, a_batch: torch.Tensor) -> torch.Tensor:
+def flow_matching_loss(
+    policy: FlowMatchingPolicy, s_batch: torch.Tensor, a_batch: torch.Tensor, pair: PairFn = flow_pair
+) -> torch.Tensor:
     """Conditional flow matching with the linear path.
 
     ``L = E_{t, x0} || v_theta(x_t, t, s) - (x1 - x0) ||^2`` with ``x1`` the
@@ -197,6 +203,7 @@ def flow_matching_loss(policy: FlowMatchingPolicy, s_batch: torch.Tensor, a_batc
 
     Args:
         s_batch: ``(B, 4)`` states. a_batch: ``(B, 20)`` expert chunks in [0, 1].
+        pair: the function that makes ``(x_t, v_target)``; notebook 06 passes the student's.
 
     Returns:
         a scalar tensor with a gradient.
@@ -204,5 +211,5 @@ def flow_matching_loss(policy: FlowMatchingPolicy, s_batch: torch.Tensor, a_batc
     x1 = policy.normalise(a_batch)  # (B, 20)
     x0 = torch.randn_like(x1)  # (B, 20)
     t = torch.rand(len(x1), 1, dtype=x1.dtype)  # (B, 1)
-    x_t, v_target = flow_pair(x0, x1, t)
+    x_t, v_target = pair(x0, x1, t)
     return nn.functional.mse_loss(policy.velocity(x_t, t, s_batch), v_target)

@@ -7,6 +7,8 @@ from the same code.
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from torch import nn
@@ -14,12 +16,13 @@ from torch import nn
 from flappy.dagger import DAGGER_EPOCHS, DAGGER_ROLLOUT_EPISODES, DAGGER_ROUNDS, DaggerResult, dagger
 from flappy.data import Demos, collect_demos
 from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
-from flappy.flow import SAMPLE_STEPS, FlowMatchingPolicy, flow_matching_loss
+from flappy.flow import SAMPLE_STEPS, FlowMatchingPolicy, PairFn, flow_matching_loss, flow_pair
 from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
-from flappy.train import DEFAULT_EPOCHS, History, train
+from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
 
 DEMO_EPISODES = 5  # the notes' data size: about 4900 (state, chunk) pairs
+BC_BATCH_SIZE = 64
 EVAL_EPISODES = 50
 
 
@@ -49,6 +52,9 @@ def bc_recipe(
     eval_seed: int = EVAL_SEED,
     record: bool = False,
     progress: bool = False,
+    make_policy: Callable[[], nn.Module] = BCPolicy,
+    loss_fn: LossFn = mse_loss,
+    window: Callable | None = None,
 ) -> Run:
     """Behavior cloning with MSE: collect demos, train ``BCPolicy``, evaluate.
 
@@ -59,10 +65,13 @@ def bc_recipe(
         seed: seeds the demos, the initialisation and the shuffling.
         eval_episodes: evaluation episodes (seeded ``eval_seed + i``); None skips it.
         record: keep the evaluation trajectories.
+        make_policy, loss_fn, window: the policy class, the loss and the windowing
+            function (:func:`flappy.data.window_chunks` by default); the notebooks
+            pass the student's own when their checks say correct.
     """
-    demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed)
-    policy = BCPolicy()
-    history = train(policy, mse_loss, demos, epochs=epochs, seed=seed, progress=progress)
+    demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed, window=window)
+    policy = make_policy()
+    history = train(policy, loss_fn, demos, epochs=epochs, batch_size=BC_BATCH_SIZE, seed=seed, progress=progress)
     return _evaluated(Run(policy, demos, history, None), difficulty, eval_episodes, eval_seed, record)
 
 
@@ -89,6 +98,7 @@ def flow_recipe(
     eval_seed: int = EVAL_SEED,
     record: bool = False,
     progress: bool = False,
+    pair: PairFn = flow_pair,
 ) -> Run:
     """Flow matching: collect demos, train ``FlowMatchingPolicy`` with the flow loss, evaluate.
 
@@ -104,11 +114,13 @@ def flow_recipe(
         eval_episodes: evaluation episodes (seeded ``eval_seed + i``; the sampling
             noise is seeded ``eval_seed``); None skips it.
         record: keep the evaluation trajectories.
+        pair: the ``(x_t, v_target)`` function of the loss; notebook 06 passes the student's ``flow_pair``.
     """
     demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed)
     policy = FlowMatchingPolicy(steps=steps)
+    loss = functools.partial(flow_matching_loss, pair=pair)
     history = train(
-        policy, flow_matching_loss, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed,
+        policy, loss, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed,
         progress=progress,
     )
     return _evaluated(Run(policy, demos, history, None), difficulty, eval_episodes, eval_seed, record)

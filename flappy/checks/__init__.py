@@ -8,7 +8,8 @@ and shows one deterministic verdict, a :class:`CheckResult`: *correct*; *not
 attempted yet* (the answer still raises ``NotImplementedError``); or
 *incorrect*, naming the first thing wrong, why it matters and how to fix it,
 with one concrete counterexample. A checker never raises on a wrong answer.
-``hint(name)`` gives a nudge without the answer. ``reflection(text)`` is no
+``hint(name)`` gives a nudge without the answer. Downstream cells take the
+student's object through ``yours_or_reference`` (:mod:`flappy.checks.yours`). ``reflection(text)`` is no
 checker: it shows a free-text answer next to a model answer, with no verdict.
 
 | checker | exercise | notebook |
@@ -31,9 +32,11 @@ from flappy.checks.reflection import reflection
 from flappy.checks.result import STATUSES, CheckResult
 from flappy.checks.trap import check_trap_answers
 from flappy.checks.windows import check_window_chunks
+from flappy.checks.yours import NotFound, from_notebook, yours_or_reference
 
 __all__ = [
     "HINTS",
+    "NotFound",
     "STATUSES",
     "CheckResult",
     "Hint",
@@ -43,6 +46,8 @@ __all__ = [
     "check_mse_minimiser",
     "check_trap_answers",
     "check_window_chunks",
+    "from_notebook",
     "hint",
     "reflection",
+    "yours_or_reference",
 ]

@@ -97,6 +97,6 @@ def yours_or_reference(yours: object, check: Callable[[object], CheckResult], re
     if result.status == "correct":
         print(f"Using your {label}: its check says correct.")
         return yours
-    why = "it is not attempted yet" if result.status == "not attempted" else "it is not correct yet"
+    why = "it is not attempted yet" if result.status == "not_attempted" else "it is not correct yet"
     print(f"Using the reference {label}: yours is not used, {why} (see its check).")
     return reference
