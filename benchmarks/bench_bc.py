@@ -4,8 +4,9 @@
     python benchmarks/bench_bc.py --busy-core  # the same while one other process keeps a core busy
     python benchmarks/bench_bc.py --quick      # fewer epochs, for a smoke run
 
-The same work both ways: 5 expert episodes per mode, 30 epochs of batch 64 with
-Adam 1e-3, then 50 evaluation episodes with 20 predicted / 10 executed.
+The same work both ways: the BC recipe's 10 expert episodes per mode, 15 epochs
+of batch 256 with Adam 1e-3, then 50 evaluation episodes with 20 predicted / 10
+executed.
 
 - series: what ``fb.recipes.bc_recipe`` runs: ``fb.train`` (batches sliced
   from a copy shuffled once an epoch, ``torch.optim.Adam``, one torch thread
@@ -57,12 +58,13 @@ def _tutorial(difficulty: str, epochs: int, eval_episodes: int, clock: dict) -> 
     from tutorial import evaluate_one_at_a_time, tutorial_training
 
     import flappy as fb
+    from flappy.train import DEFAULT_BATCH_SIZE
 
     start = time.perf_counter()
     torch.manual_seed(0)
-    demos = fb.collect_demos(difficulty, episodes=5, seed=0)
+    demos = fb.collect_demos(difficulty, episodes=fb.recipes.DEMO_EPISODES, seed=0)
     dataset = TensorDataset(torch.as_tensor(demos.states), torch.as_tensor(demos.actions))
-    loader = DataLoader(dataset, batch_size=64, shuffle=True)
+    loader = DataLoader(dataset, batch_size=DEFAULT_BATCH_SIZE, shuffle=True)
     clock["demos"] += time.perf_counter() - start
     start = time.perf_counter()
     policy = tutorial_training(loader, epochs)
@@ -102,16 +104,16 @@ def _in_fresh_process(method: str, epochs: int, warm: bool) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--quick", action="store_true", help="3 epochs instead of 30")
+    parser.add_argument("--quick", action="store_true", help="3 epochs instead of 15")
     parser.add_argument("--busy-core", action="store_true", help="keep one core busy in another process")
     parser.add_argument("--worker", choices=list(METHODS), help=argparse.SUPPRESS)
-    parser.add_argument("--epochs", type=int, default=30, help=argparse.SUPPRESS)
+    parser.add_argument("--epochs", type=int, default=15, help=argparse.SUPPRESS)
     parser.add_argument("--warm", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.worker:
         print(json.dumps(worker(args.worker, args.epochs, args.warm)))
         return
-    epochs = 3 if args.quick else 30
+    epochs = 3 if args.quick else 15
     busy = None
     if args.busy_core:
         busy = multiprocessing.Process(target=_spin, args=(3600.0,), daemon=True)

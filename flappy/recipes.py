@@ -21,8 +21,13 @@ from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
 from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
 
-DEMO_EPISODES = 5  # the notes' data size: about 4900 (state, chunk) pairs
-BC_BATCH_SIZE = 64
+# Ten expert episodes (9,810 pairs), 15 epochs of batch 256: about 580 Adam steps, a second or two on a
+# laptop CPU. Measured over training seeds 0-4 on the course's task: easy 888-934, hard 373-496 with 93-100%
+# of the crashes in the wall. Fitting harder (5 episodes at batch 64 for 30 epochs: 2,300 steps) buys easy
+# mode ~30 steps and breaks the lesson: in hard mode the policy then drifts off the first double pipe's
+# midpoint during the 200-step hover before it (the expert hovers exactly there, so the data never shows
+# a bird off it) and crashes there, above or below both openings, before it ever meets the wall.
+DEMO_EPISODES = 10
 EVAL_EPISODES = 50
 
 
@@ -71,7 +76,7 @@ def bc_recipe(
     """
     demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed, window=window)
     policy = make_policy()
-    history = train(policy, loss_fn, demos, epochs=epochs, batch_size=BC_BATCH_SIZE, seed=seed, progress=progress)
+    history = train(policy, loss_fn, demos, epochs=epochs, seed=seed, progress=progress)
     return _evaluated(Run(policy, demos, history, None), difficulty, eval_episodes, eval_seed, record)
 
 

@@ -22,10 +22,9 @@ from flappy import arguments
 from flappy.cpu import small_net_cpu
 from flappy.data import Demos
 
-# Chosen so that easy-mode BC reaches the 1000-step cap reliably from the
-# recipe's demos; more epochs change nothing on hard mode, where the mean of
-# two modes is what MSE converges to anyway.
-DEFAULT_EPOCHS = 30
+# The BC recipe's training (flappy.recipes explains the choice): 15 passes over the demos in minibatches of 256.
+DEFAULT_EPOCHS = 15
+DEFAULT_BATCH_SIZE = 256
 
 LossFn = Callable[[nn.Module, torch.Tensor, torch.Tensor], torch.Tensor]
 
@@ -110,7 +109,7 @@ def train(
     loss_fn: LossFn,
     demos: Demos,
     epochs: int = DEFAULT_EPOCHS,
-    batch_size: int = 64,
+    batch_size: int = DEFAULT_BATCH_SIZE,
     lr: float = 1e-3,
     seed: int = 0,
     progress: bool = True,
