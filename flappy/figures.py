@@ -33,15 +33,15 @@ from matplotlib.figure import Figure  # noqa: E402
 from PIL import Image  # noqa: E402
 
 from flappy.dagger import DaggerResult, dagger  # noqa: E402
-from flappy.evaluate import EvalResult, evaluate_expert  # noqa: E402
+from flappy.evaluate import EvalResult, evaluate, evaluate_expert  # noqa: E402
 from flappy.expert import Expert  # noqa: E402
 from flappy.plots import chunking, controller, escape, frames, losses, task, trap  # noqa: E402
 from flappy.plots import flow as flow_plots  # noqa: E402
+from flappy.plots.base import SLIDE_DPI, SLIDE_STYLE  # noqa: E402
 from flappy.recipes import EVAL_EPISODES, Run, bc_recipe, flow_recipe  # noqa: E402
-from flappy.widgets import simulate_chunking  # noqa: E402
 
 FIGURES_DIR = Path(__file__).resolve().parent.parent / "figures"
-DPI = 100
+DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
 # Mean |difference| per RGB channel, in 0..255 levels. Figures of the env, the expert and the maths are
 # drawn from float64 numpy and come out identical; a figure of a trained policy moves with torch's float
 # rounding: under ATEN_CPU_CAPABILITY=default the hero figure's 50 BC curves shift by a pixel or two,
@@ -108,7 +108,8 @@ def _easy_vs_hard(fig: Figure) -> None:
 
 def _receding_horizon(fig: Figure) -> None:
     easy, _, _ = runs()
-    chunking.plot_receding_horizon(simulate_chunking(easy.policy), ax=fig.subplots())
+    flight = evaluate(easy.policy, "easy", episodes=1, record=True).episodes[0]  # notebook 03's, and the widget's
+    chunking.plot_receding_horizon(flight, ax=fig.subplots())
 
 
 def _bc_frame(fig: Figure) -> None:
@@ -151,20 +152,20 @@ def _dagger_rounds(fig: Figure) -> None:
 
 # name -> (how to draw it, size in inches, whether it shows a trained policy)
 FIGURES: dict[str, tuple[Callable[[Figure], None], tuple[float, float], bool]] = {
-    "bc_hits_the_wall": (_hero, (7.5, 6.4), True),
-    "expert_branches": (_expert_branches, (7.5, 6.4), False),
-    "commit_targets": (_commit_targets, (7.0, 5.0), True),
-    "chunk_vs_expert": (_chunk_vs_expert, (7.5, 4.5), True),
-    "pd_response": (_pd_response, (7.5, 4.0), False),
-    "easy_vs_hard_pipes": (_easy_vs_hard, (10.0, 5.4), False),
-    "receding_horizon": (_receding_horizon, (8.0, 5.0), True),
-    "bc_frame": (_bc_frame, (8.0, 4.9), True),
-    "training_curves": (_training_curves, (7.0, 4.0), True),
-    "mse_vs_l1": (_mse_vs_l1, (8.0, 4.5), False),
-    "crash_causes": (_crash_causes, (8.0, 3.4), True),
-    "flow_samples": (_flow_samples, (7.5, 6.2), True),
-    "flow_branches": (_flow_branches, (7.5, 6.4), True),
-    "dagger_rounds": (_dagger_rounds, (7.5, 5.0), True),
+    "bc_hits_the_wall": (_hero, (10.0, 5.6), True),
+    "expert_branches": (_expert_branches, (10.0, 5.6), False),
+    "commit_targets": (_commit_targets, (10.0, 5.6), True),
+    "chunk_vs_expert": (_chunk_vs_expert, (10.0, 5.6), True),
+    "pd_response": (_pd_response, (10.0, 5.2), False),
+    "easy_vs_hard_pipes": (_easy_vs_hard, (11.0, 5.6), False),
+    "receding_horizon": (_receding_horizon, (11.0, 5.6), True),
+    "bc_frame": (_bc_frame, (10.0, 5.6), True),
+    "training_curves": (_training_curves, (10.0, 5.2), True),
+    "mse_vs_l1": (_mse_vs_l1, (10.0, 5.6), False),
+    "crash_causes": (_crash_causes, (10.0, 4.2), True),
+    "flow_samples": (_flow_samples, (10.0, 5.6), True),
+    "flow_branches": (_flow_branches, (10.0, 5.6), True),
+    "dagger_rounds": (_dagger_rounds, (10.0, 5.6), True),
 }
 
 
@@ -175,15 +176,22 @@ def tolerance(name: str) -> float:
 
 def draw(name: str, folder: Path) -> Path:
     """Draw figure ``name`` into ``folder / name.png`` and return the path."""
+    with plt.rc_context(SLIDE_STYLE):
+        fig = make_figure(name)
+        try:
+            path = folder / f"{name}.png"
+            fig.savefig(path, dpi=DPI, metadata={"Software": None})
+        finally:
+            plt.close(fig)
+    return path
+
+
+def make_figure(name: str) -> Figure:
+    """Figure ``name`` drawn at its slide size (under the caller's style: :func:`draw` uses the slide style)."""
     make, size, _ = FIGURES[name]
     fig = plt.figure(figsize=size, dpi=DPI, layout="constrained")
-    try:
-        make(fig)
-        path = folder / f"{name}.png"
-        fig.savefig(path, dpi=DPI, metadata={"Software": None})
-    finally:
-        plt.close(fig)
-    return path
+    make(fig)
+    return fig
 
 
 def write_all(folder: Path = FIGURES_DIR) -> list[Path]:

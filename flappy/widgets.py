@@ -3,10 +3,12 @@
 Each widget opens on the picture that its static twin in :mod:`flappy.plots`
 draws with default arguments, so a notebook read without a kernel still shows
 the lesson. Pictures are drawn off-screen (a bare matplotlib ``Figure``, no
-pyplot, so nothing is shown twice and no ipympl is needed) and handed to an
-``ipywidgets.Image`` as PNG bytes, shown at their own width so that the browser
-never stretches them: one redraw takes about a tenth of a second, a frame of
-the episode player a few milliseconds.
+pyplot, so nothing is shown twice and no ipympl is needed) in the slide style of
+:mod:`flappy.plots.base` at its size and dpi (the static twin's pixels), and
+handed to an ``ipywidgets.Image`` as PNG bytes, shown at their own width so that
+the browser never stretches them. A redraw takes well under 0.3 s (the chunking
+widget re-flies the episode too), a frame of the episode player a few milliseconds.
+Sliders never move each other, except where the widget says so.
 
 | widget | its static twin |
 |---|---|
@@ -23,6 +25,7 @@ from collections.abc import Callable
 from functools import cache
 
 import ipywidgets as W
+import matplotlib as mpl
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -31,15 +34,16 @@ from PIL import Image
 
 from flappy import physics as ph
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS
+from flappy.env import MAX_STEPS
 from flappy.evaluate import EVAL_SEED, Policy, evaluate, predict
-from flappy.plots.base import MODES
+from flappy.plots.base import MODES, SLIDE_DPI, SLIDE_STYLE
 from flappy.plots.chunking import busiest_window, plot_receding_horizon
 from flappy.plots.controller import plot_pd_response
 from flappy.plots.frames import default_step, episode_frame, frame_caption
 from flappy.plots.losses import bimodal_targets, plot_mse_vs_l1
 from flappy.rollout import Episode
 
-DPI = 120  # the pixels of a picture are shown one to one, never stretched: sharp text at a readable size
+DPI = SLIDE_DPI  # the static twins' dpi: a picture's pixels are shown one to one, never stretched
 _ROW = W.Layout(flex_flow="row wrap")  # sliders wrap onto a second row in a narrow cell
 
 
@@ -53,15 +57,17 @@ class _Canvas:
 
     def __init__(self, figsize: tuple[float, float], margins: tuple[float, float, float, float]):
         # Fixed margins (left, bottom, right, top): a layout engine would double the time of a redraw.
-        self.figure, self.margins = Figure(figsize=figsize, dpi=DPI), margins
+        with mpl.rc_context(SLIDE_STYLE):
+            self.figure, self.margins = Figure(figsize=figsize, dpi=DPI), margins
         FigureCanvasAgg(self.figure)
         self.image = W.Image(format="png", layout=_native(round(figsize[0] * DPI)))
 
     def draw(self, plot: Callable[[Axes], object]) -> None:
-        self.figure.clear()  # which also resets the margins
-        self.figure.subplots_adjust(*self.margins)
-        plot(self.figure.add_subplot())
-        self.figure.canvas.draw()  # once: savefig would render the figure a second time
+        with mpl.rc_context(SLIDE_STYLE):  # the slide's fonts and lines, whatever the notebook's style
+            self.figure.clear()  # which also resets the margins
+            self.figure.subplots_adjust(*self.margins)
+            plot(self.figure.add_subplot())
+            self.figure.canvas.draw()  # once: savefig would render the figure a second time
         self.image.value = frame_png(np.asarray(self.figure.canvas.buffer_rgba())[..., :3])
 
 
@@ -85,7 +91,7 @@ def pd_controller_widget() -> W.VBox:
     Returns:
         a VBox: the picture above sliders ``target``, ``kp`` and ``kd``.
     """
-    canvas = _Canvas((7.0, 3.8), (0.11, 0.14, 0.98, 0.87))  # room for a two-line title
+    canvas = _Canvas((10.0, 5.2), (0.1, 0.12, 0.7, 0.84))  # room for a two-line title and the legend
     target = _slider("target (0 = top)", 0.25, 0.05, 0.95, 0.01)
     kp = _slider("kp", ph.KP, 0.5, 8.0, 0.1)
     kd = _slider("kd", ph.KD, 0.0, 3.0, 0.05)
@@ -112,14 +118,15 @@ def simulate_chunking(
     difficulty: str = "easy",
     chunk: int = ACTION_CHUNK,
     execute: int = EXECUTE_STEPS,
-    steps: int = 400,
+    steps: int = MAX_STEPS,
     seed: int = EVAL_SEED,
 ) -> Episode:
     """Fly one episode (at most ``steps`` steps) predicting ``chunk`` targets and executing ``execute``.
 
     Introduced in notebook 03. A policy trained on 20-step chunks is asked for
     all 20 and only the first ``chunk`` are kept, so any ``1 <= execute <= chunk <= 20``
-    can be tried without retraining.
+    can be tried without retraining. With the defaults it is the episode of
+    ``evaluate(policy, difficulty, episodes=1, record=True).episodes[0]``.
 
     Returns:
         the recorded :class:`~flappy.rollout.Episode`, with ``chunk_steps`` and ``(Q, chunk)`` chunks.
@@ -132,29 +139,35 @@ def simulate_chunking(
 
 
 def chunking_widget(
-    policy: Policy | None = None, difficulty: str = "easy", steps: int = 400, seed: int = EVAL_SEED
+    policy: Policy | None = None, difficulty: str = "easy", steps: int = MAX_STEPS, seed: int = EVAL_SEED
 ) -> W.VBox:
     """Change how many targets a policy predicts and how many it executes, and fly again.
 
-    Introduced in notebook 03. Opens on predict 20, execute 10: the picture of
-    ``plot_receding_horizon(simulate_chunking(policy))``. Every change re-flies the
-    same seeded episode (a fraction of a second) and shows the same stretch of it.
+    Introduced in notebook 03. Opens on predict 20, execute 10, on exactly the
+    picture of ``plot_receding_horizon(evaluate(policy, difficulty, episodes=1,
+    record=True).episodes[0])``: the same episode, the same :func:`busiest_window`.
+    Every change re-flies the same seeded episode up to the end of that window
+    (a tenth of a second) and shows the same stretch of it; if the bird crashes
+    before, the last 90 steps before its crash.
 
     Args:
         policy: a trained chunk policy; by default :func:`default_policy` (trains once, ~3 s).
-        difficulty: where to fly. steps: how long. seed: the episode's seed.
+        difficulty: where to fly. steps: the longest flight, whose busiest stretch is shown. seed: the episode's seed.
 
     Returns:
         a VBox: the picture above sliders ``predicted`` and ``executed``.
     """
     policy = default_policy(difficulty) if policy is None else policy
     window = busiest_window(simulate_chunking(policy, difficulty, steps=steps, seed=seed))
-    canvas = _Canvas((7.5, 4.2), (0.1, 0.13, 0.98, 0.93))
+    canvas = _Canvas((11.0, 5.6), (0.08, 0.11, 0.76, 0.86))
     chunk = W.IntSlider(value=ACTION_CHUNK, min=1, max=ACTION_CHUNK, description="predicted", **_wide())
     execute = W.IntSlider(value=EXECUTE_STEPS, min=1, max=ACTION_CHUNK, description="executed", **_wide())
+    note = W.HTML(_NOTE.format(""))
 
     def redraw(_: object = None) -> None:
         if execute.value > chunk.value:
+            note.value = _NOTE.format(f"executed was {execute.value}: it cannot exceed predicted, so it is now "
+                                      f"{chunk.value}")
             execute.value = chunk.value  # which calls redraw again
             return
         episode = simulate_chunking(policy, difficulty, chunk.value, execute.value, window[1], seed)
@@ -164,7 +177,10 @@ def chunking_widget(
     chunk.observe(redraw, names="value")
     execute.observe(redraw, names="value")
     redraw()
-    return W.VBox([canvas.image, W.HBox([chunk, execute], layout=_ROW)])
+    return W.VBox([canvas.image, W.HBox([chunk, execute], layout=_ROW), note])
+
+
+_NOTE = "<span style='font-size: 18px'>{}</span>"
 
 
 def bimodal_mse_widget() -> W.VBox:
@@ -173,32 +189,20 @@ def bimodal_mse_widget() -> W.VBox:
     Introduced in notebook 04. Opens on ``plot_mse_vs_l1()``: 60% of the targets at
     the upper gap, 40% at the lower one, 150 px apart; the mean (MSE's minimiser)
     lands in the wall between them, the median (L1's) in the upper gap. At a
-    50/50 share the median lands in the wall too. The two openings stay at least
-    ``GAP_HEIGHT`` (75 px) apart, the upper one above: moving one slider past
-    the other pushes the other along.
+    50/50 share the median lands in the wall too. The sliders move freely, never
+    each other: the two modes may come close, overlap or swap, and the title says
+    where the mean and the median land then (gaps named by height).
 
     Returns:
         a VBox: the picture above sliders ``upper``, ``lower`` (px) and ``share upper``.
     """
-    canvas = _Canvas((7.0, 3.8), (0.08, 0.14, 0.98, 0.92))
+    canvas = _Canvas((10.0, 5.6), (0.09, 0.12, 0.74, 0.84))
     low, high = 40.0, 408.0
-    upper = _slider("upper mode (px)", MODES[0], low, high - ph.GAP_HEIGHT, 1.0)
-    lower = _slider("lower mode (px)", MODES[1], low + ph.GAP_HEIGHT, high, 1.0)
+    upper = _slider("upper mode (px)", MODES[0], low, high, 1.0)
+    lower = _slider("lower mode (px)", MODES[1], low, high, 1.0)
     weight = _slider("share upper", 0.6, 0.0, 1.0, 0.05)
-    pushing = [False]  # while one slider pushes the other, only the last change redraws
 
-    def redraw(change: dict | None = None) -> None:
-        if pushing[0]:
-            return
-        if lower.value - upper.value < ph.GAP_HEIGHT:
-            pushing[0] = True
-            try:
-                if change is not None and change["owner"] is lower:
-                    upper.value = lower.value - ph.GAP_HEIGHT
-                else:
-                    lower.value = upper.value + ph.GAP_HEIGHT
-            finally:
-                pushing[0] = False
+    def redraw(_: object = None) -> None:
         targets = bimodal_targets(upper.value, lower.value, weight.value)
         canvas.draw(lambda ax: plot_mse_vs_l1(targets, ax, modes=(upper.value, lower.value)))
 
@@ -219,8 +223,8 @@ def episode_player(episode: Episode, step: int | None = None, stride: int = 2, i
     """Replay a recorded episode frame by frame, with the plan the bird is following drawn on it.
 
     Introduced in notebook 05 (BC on hard, then the expert).
-    A policy's frames show its current chunk (executed targets red, discarded
-    ones pale); the expert's show its next 20 targets in blue.
+    A policy's frames show its current chunk (executed targets vermillion, discarded
+    ones white, all ringed in black over the bird); the expert's show its next 20 targets in blue.
 
     Args:
         episode: a recorded :class:`~flappy.rollout.Episode`.
@@ -238,11 +242,11 @@ def episode_player(episode: Episode, step: int | None = None, stride: int = 2, i
                          layout=W.Layout(width="600px", max_width="100%"), style={"description_width": "40px"})
     play = W.Play(value=start, min=0, max=episode.length, step=stride, interval=interval)
     W.link((play, "value"), (slider, "value"))
-    caption = W.HTML(frame_caption(episode, start))
+    caption = W.HTML(_NOTE.format(frame_caption(episode, start)))
 
     def show(change: dict) -> None:
         image.value = frame_png(episode_frame(episode, change["new"]))
-        caption.value = frame_caption(episode, change["new"])
+        caption.value = _NOTE.format(frame_caption(episode, change["new"]))
 
     slider.observe(show, names="value")
     return W.VBox([image, W.HBox([play, slider]), caption])

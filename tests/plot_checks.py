@@ -1,7 +1,10 @@
-"""What every test of a plot function checks: it draws on the Axes it is given, or makes one."""
+"""What every test of a plot function checks: it draws on the Axes it is given, or makes one; it reads on a slide."""
 
 import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
+from matplotlib.text import Text
+
+from flappy.plots.base import MIN_FONT_PT, MIN_LINE_PT, SLIDE_DPI, SLIDE_FIGSIZE
 
 
 def draws_on_given_axes(draw) -> Axes:
@@ -15,3 +18,32 @@ def draws_on_given_axes(draw) -> Axes:
     made = draw(None)
     assert isinstance(made, Axes)
     return made
+
+
+def title_of(ax: Axes) -> str:
+    """The Axes' title wherever it sits (the slide style puts it at the left), lines joined by spaces."""
+    text = next((t for t in (ax.get_title(loc) for loc in ("center", "left", "right")) if t), "")
+    return " ".join(text.split())
+
+
+def small_texts(fig, smallest: float = MIN_FONT_PT) -> list[str]:
+    """Every visible, non-empty text of ``fig`` (drawn first, so that the ticks exist) under ``smallest`` pt."""
+    fig.canvas.draw()
+    return [f"{t.get_text()!r} at {t.get_fontsize():g} pt" for t in fig.findobj(Text)
+            if t.get_visible() and t.get_text().strip() and t.get_fontsize() < smallest]
+
+
+def thin_curves(fig, thinnest: float = MIN_LINE_PT) -> list[str]:
+    """The main curves (lines with a legend label, drawn as lines) of ``fig``'s Axes thinner than ``thinnest`` pt."""
+    return [f"{line.get_label()!r} at {line.get_linewidth():g} pt" for ax in fig.axes for line in ax.get_lines()
+            if not line.get_label().startswith("_") and line.get_linestyle() not in ("None", "", " ")
+            and line.get_linewidth() < thinnest]
+
+
+def assert_legible(fig, name: str) -> None:
+    """No text under 14 pt, no main curve under 2 pt, and small enough for a 1280x720 slide at SLIDE_DPI."""
+    assert not small_texts(fig), f"{name}: text too small for the back row: {small_texts(fig)}"
+    assert not thin_curves(fig), f"{name}: curves too thin for a projector: {thin_curves(fig)}"
+    width, height = fig.get_size_inches()
+    assert width <= SLIDE_FIGSIZE[0] and height <= SLIDE_FIGSIZE[1], f"{name}: {width} x {height} in overflows a slide"
+    assert fig.dpi == SLIDE_DPI, f"{name}: drawn at {fig.dpi} dpi, shown at {SLIDE_DPI}"

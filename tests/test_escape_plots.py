@@ -8,7 +8,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from plot_checks import draws_on_given_axes
+from plot_checks import draws_on_given_axes, title_of
 
 import flappy as fb  # noqa: E402
 from flappy import physics as ph  # noqa: E402
@@ -88,20 +88,20 @@ def test_flow_samples_return_their_axes_and_title_the_takeaway(hard):
     state = flow_plots.commit_state(demos)
     draws_on_given_axes(lambda ax: flow_plots.plot_flow_samples(flow.policy, state, demos, bc, num_samples=20, ax=ax))
     ax = flow_plots.plot_flow_samples(Bimodal(), state, demos, into_the_wall)
-    assert ax.get_title() == "Flow samples commit to one gap or the other; BC predicts the wall"
+    assert title_of(ax) == "Flow samples commit to one gap or the other; BC predicts the wall"
     assert ax.get_ylim()[0] > ax.get_ylim()[1], "screen y is drawn with the top of the screen up"
-    assert flow_plots.plot_flow_samples(into_the_wall, state).get_title() == "100% of the flow samples miss both gaps"
+    assert title_of(flow_plots.plot_flow_samples(into_the_wall, state)) == "100% of the flow samples miss both gaps"
 
 
 def test_policy_branches_colour_each_passage_by_the_gap_it_went_through(hard):
     demos, flow, _, _ = hard
     draws_on_given_axes(lambda ax: escape.plot_policy_branches(flow.result.episodes, ax=ax))
-    passages = fb.plots.trap.double_gap_passages(demos.episodes)
+    passages = fb.plots.passages.double_gap_passages(demos.episodes)
     assert [escape.passage_outcome(p) for p in passages] == [("upper", "lower")[p["choice"]] for p in passages]
     ax = escape.plot_policy_branches(demos.episodes)
-    assert ax.get_title() == "Every passage commits to one gap, and both gaps are used"
+    assert title_of(ax) == "Every passage commits to one gap, and both gaps are used"
     assert sum(int(t.get_text().rsplit("(", 1)[1][:-1]) for t in ax.get_legend().get_texts()) == len(passages)
-    assert escape.plot_policy_branches(demos.episodes, title="mine").get_title() == "mine"
+    assert title_of(escape.plot_policy_branches(demos.episodes, title="mine")) == "mine"
 
 
 def _fake_run(means: list[float], relabeler: str) -> DaggerResult:
@@ -114,8 +114,8 @@ def test_dagger_rounds_return_their_axes_and_name_who_escaped(hard):
     draws_on_given_axes(lambda ax: escape.plot_dagger_rounds({"tiny": rounds}, ax=ax))
     runs = {"deterministic": _fake_run([400, 800, 1000], "deterministic"),
             "stochastic": _fake_run([400, 450, 340], "stochastic")}
-    assert escape.plot_dagger_rounds(runs).get_title() == "DAgger escapes only with a consistent relabeller"
-    assert escape.plot_dagger_rounds({"s": runs["stochastic"]}).get_title() == "No DAgger run escapes the trap"
+    assert title_of(escape.plot_dagger_rounds(runs)) == "DAgger escapes only with a consistent relabeller"
+    assert title_of(escape.plot_dagger_rounds({"s": runs["stochastic"]})) == "No DAgger run escapes the trap"
     with pytest.raises(ValueError, match="empty"):
         escape.plot_dagger_rounds({})
 

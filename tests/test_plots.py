@@ -10,13 +10,13 @@ import ipywidgets as W  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
-from plot_checks import draws_on_given_axes
+from plot_checks import assert_legible, draws_on_given_axes, title_of
 
 import flappy as fb  # noqa: E402
 from flappy import physics as ph  # noqa: E402
 from flappy import widgets  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
-from flappy.plots import base, chunking, controller, frames, losses, task, trap  # noqa: E402
+from flappy.plots import base, chunking, controller, frames, losses, passages, task, trap  # noqa: E402
 from flappy.train import History  # noqa: E402
 
 pytestmark = pytest.mark.usefixtures("no_files_no_show")
@@ -77,14 +77,16 @@ def test_pd_response_with_the_default_gains_is_the_environment_physics():
 
 def test_passages_align_every_double_pipe_and_know_the_experts_choice(hard):
     demos = hard[0]
-    passages = trap.double_gap_passages(demos.episodes)
-    assert len(passages) == 10  # 5 double pipes in each 1000-step episode
-    assert {p["choice"] for p in passages} == {0, 1}
-    for p in passages:
+    found = passages.double_gap_passages(demos.episodes)
+    doubles = sum(base.is_double(gaps) and base.pipe_left(k) + base.AFTER <= e.world_x()[-1]
+                  for e in demos.episodes for k, gaps in enumerate(e.gaps))
+    assert len(found) == doubles > 0, "every double pipe the expert flew past"
+    assert {p["choice"] for p in found} == {0, 1}
+    for p in found:
         assert p["x"].min() >= base.BEFORE and p["x"].max() <= base.AFTER
-        last = p["y"][-1]
-        assert abs(abs(last) - base.HALF) < ph.GAP_HALF, "the expert ends inside the opening it chose"
-        assert (last < 0) == (p["choice"] == 0)
+        inside = p["y"][np.argmin(np.abs(p["x"] - ph.PIPE_HALF_WIDTH))]  # at the pipe's centre
+        assert abs(abs(inside) - base.HALF) < ph.GAP_HALF, "the expert flies through the opening it chose"
+        assert (inside < 0) == (p["choice"] == 0)
 
 
 def test_bimodal_targets_put_the_mean_in_the_wall_and_the_median_in_a_mode():
@@ -181,7 +183,7 @@ STILL_FALLING = 0.012 * np.linspace(1.0, 0.3, 30)
 
 
 def test_training_curves_title_follows_the_curves():
-    title = lambda histories: losses.plot_training_curves(histories).get_title()  # noqa: E731
+    title = lambda histories: title_of(losses.plot_training_curves(histories))  # noqa: E731
     assert title({"easy": _history(PLATEAU)}) == "The loss falls fast, then plateaus"
     assert "still falling after 30 epochs" in title({"easy": _history(STILL_FALLING)})
     assert "rises" in title({"easy": _history(PLATEAU[::-1])})
@@ -201,29 +203,33 @@ def test_training_curves_title_follows_the_curves():
 ])
 def test_mse_vs_l1_title_tests_where_the_mean_and_the_median_land(weight, title):
     targets = losses.bimodal_targets(weight=weight)
-    assert losses.plot_mse_vs_l1(targets, modes=base.MODES).get_title() == title
+    assert title_of(losses.plot_mse_vs_l1(targets, modes=base.MODES)) == title
     median = np.median(targets)
     in_wall = min(base.MODES) + ph.GAP_HALF < median < max(base.MODES) - ph.GAP_HALF
     assert in_wall == (weight == 0.5), "the title's claim about the median is the data's"
 
 
 def test_mse_vs_l1_default_is_the_widgets_opening_picture():
-    assert losses.plot_mse_vs_l1().get_title() == "MSE's best guess lands in the wall; L1's picks the upper gap"
+    assert title_of(losses.plot_mse_vs_l1()) == "MSE's best guess lands in the wall; L1's picks the upper gap"
 
 
 def test_commit_targets_axes_and_title_come_from_the_chunk_ends(hard):
     demos, policy = hard[0], hard[1]
     ax = trap.plot_commit_targets(demos)
-    assert ax.get_xlabel() == "number of commit states"
-    assert ax.get_ylabel() == "where the chunk ends (px from the wall's centre)"
+    assert ax.get_xlabel() == "commit states per 10 px"
+    assert ax.get_ylabel() == "where the chunk ends (px)"
     mask = fb.data.commit_mask(demos.states)
     ends = trap._from_wall(demos.states[mask], demos.actions[mask, -1])
     upper, lower = np.mean(np.abs(ends + base.HALF) <= ph.GAP_HALF), np.mean(np.abs(ends - base.HALF) <= ph.GAP_HALF)
     assert upper + lower == pytest.approx(1.0), "the expert always ends a committed chunk in an opening"
-    assert ax.get_title() == (f"The expert's chunks end at the gaps: {upper:.0%} upper, {lower:.0%} lower, "
-                              "0% between")
-    with_bc = trap.plot_commit_targets(demos, policy).get_title()
-    assert with_bc.startswith(ax.get_title() + "\nBC's")
+    flips = trap.coin_flips(demos)
+    window = round(0.03 * ph.SCREEN_WIDTH / ph.PIPE_SPEED)  # commit_mask's 0.03 of dist_to_pipe: 8 steps
+    assert sum(flips) * window == mask.sum() and min(flips) > 0, "one coin flip per double pipe"
+    assert title_of(ax) == (f"The expert's chunks end at the gaps: {upper:.0%} upper, {lower:.0%} lower "
+                            f"(a fair coin, flipped once at each of {sum(flips)} pipes: "
+                            f"{flips[0]} up, {flips[1]} down)")
+    with_bc = title_of(trap.plot_commit_targets(demos, policy))
+    assert with_bc.startswith(title_of(ax) + " BC's")
     assert base.shares(base.gap_place(np.array([-75.0, 75.0, 0.0, 140.0]), -base.HALF, base.HALF)) == {
         "upper": 0.25, "lower": 0.25, "between": 0.25, "outside": 0.25}
 
@@ -233,11 +239,11 @@ def test_pd_response_stops_where_the_bird_touches_the_ceiling():
     step, where = controller.edge_crash(y)
     assert where == "ceiling" and y[step] - ph.BIRD_RADIUS <= 0 < y[step - 1] - ph.BIRD_RADIUS
     ax = controller.plot_pd_response(0.1, kd=0.0)
-    assert ax.get_title() == f"Without the brake (kd = 0) the bird overshoots into the ceiling at step {step}"
+    assert title_of(ax) == f"Without the brake (kd = 0) the bird overshoots into the ceiling at step {step}"
     bird = next(line for line in ax.get_lines() if line.get_label().startswith("bird"))
     assert bird.get_xdata()[-1] == step, "the curve ends at the crash"
     assert any(line.get_marker() == "x" for line in ax.get_lines())
-    floor = controller.plot_pd_response(0.95, kp=8.0, kd=0.3).get_title()
+    floor = title_of(controller.plot_pd_response(0.95, kp=8.0, kd=0.3))
     assert floor.startswith("With kp 8 and kd 0.3 the bird") and "into the floor at step" in floor
     assert controller.edge_crash(controller.pd_response(0.25)[0]) is None
 
@@ -246,11 +252,12 @@ def test_pd_response_names_its_settling_line_and_the_distance_in_pipe_scroll():
     ax = controller.plot_pd_response()
     off = np.flatnonzero(np.abs(controller.pd_response(0.25, steps=80)[0] - 0.25 * ph.SCREEN_HEIGHT) > 5)
     settle = int(off[-1]) + 1
-    assert f"in {settle} steps\n({3 * settle} px of pipe scroll at 3 px/step)" in ax.get_title()
-    assert f"settled: within 5 px from step {settle}" in [t.get_text() for t in ax.get_legend().get_texts()]
+    assert f"in {settle} steps ({3 * settle} px of pipe scroll at 3 px/step)" in title_of(ax)
+    assert f"settled: within 5 px\nfrom step {settle}" in [t.get_text() for t in ax.get_legend().get_texts()]
     reference = controller.plot_pd_response(0.1)  # damped: fine; the kd = 0 comparison crashes
     labels = [t.get_text() for t in reference.get_legend().get_texts()]
-    assert any(label.startswith("same jump with kd = 0: crashes into the ceiling at step") for label in labels)
+    assert any(" ".join(label.split()).startswith("same jump with kd = 0: crashes into the ceiling at step")
+               for label in labels)
 
 
 def test_receding_horizon_legend_explains_colours_and_thins_dense_plans(hard):
@@ -258,7 +265,9 @@ def test_receding_horizon_legend_explains_colours_and_thins_dense_plans(hard):
     ax = chunking.plot_receding_horizon(dense, 0, 100)
     legend = ax.get_legend()
     texts = [t.get_text() for t in legend.get_texts()]
-    assert "target heights" in legend.get_title().get_text() and "red / purple" in legend.get_title().get_text()
+    heading = " ".join(legend.get_title().get_text().split())
+    assert "target heights" in heading and "successive plans take turns in two colours" in heading
+    texts = [" ".join(t.split()) for t in texts]
     assert any("lags behind the targets" in t for t in texts)
     assert f"re-plan every step (every {_ordinal(chunking.plan_stride(20, 1))} plan shown)" in texts
     replans = next(line for line in ax.get_lines() if line.get_marker() == "v")
@@ -296,13 +305,72 @@ def test_widget_pictures_are_shown_at_their_own_width_and_sliders_are_wide(hard)
     assert int(_find(player, W.IntSlider, "step").layout.width.removesuffix("px")) >= 500
 
 
-def test_bimodal_widget_keeps_the_upper_opening_above_the_lower_one():
+def test_bimodal_widget_sliders_never_move_each_other():
     box = widgets.bimodal_mse_widget()
     upper, lower = _find(box, W.FloatSlider, "upper"), _find(box, W.FloatSlider, "lower")
-    upper.value = 290.0
-    assert lower.value - upper.value >= ph.GAP_HEIGHT, "moving the upper one down pushes the lower one"
-    lower.value = 150.0
-    assert upper.value == 150.0 - ph.GAP_HEIGHT, "moving the lower one up pushes the upper one"
-    upper.value = 100.0
-    lower.value = 300.0
-    assert (upper.value, lower.value) == (100.0, 300.0), "apart, they move freely"
+    for u, lo in ((290.0, 149.0), (150.0, 150.0), (129.0, 170.0), (100.0, 300.0)):
+        upper.value, lower.value = u, lo
+        assert (upper.value, lower.value) == (u, lo), "a slider moved the other one"
+
+
+CLAIMS = {"MSE's": "mean", "L1's": "median", "Both": "both"}
+
+
+@pytest.mark.parametrize("weight", [0.0, 0.3, 0.5, 0.6, 1.0])
+def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
+    """Over a grid of the widget's slider states, the title names where the mean and the median land."""
+    for upper in np.arange(40.0, 409.0, 46.0):
+        for lower in np.arange(40.0, 409.0, 46.0):
+            targets = losses.bimodal_targets(upper, lower, weight)
+            lo, hi = sorted((upper, lower))
+            mean, median = (base.PLACE_WORDS[str(base.gap_place(v, lo, hi))]
+                            for v in (targets.mean(), np.median(targets)))
+            title = losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title()
+            plt.close("all")
+            first = title.split("\n")[0]
+            if mean == median:
+                assert first.endswith(f"both land in {mean}") or first.endswith(f"guesses land in {mean}"), title
+            else:
+                mse, l1 = first.split(";") if ";" in first else first.split(",")
+                assert mse.endswith(mean) and l1.endswith(median), (upper, lower, weight, title)
+            assert ("overlap" in title or "one opening" in title) == (hi - lo < ph.GAP_HEIGHT), title
+            assert ("now below" in title) == (upper > lower), title
+
+
+# ---------------------------------------------------------------- legible from the back row
+
+
+def test_every_plot_function_is_legible_at_its_own_size_on_a_slide(hard):
+    """Under the slide style, each plot function's own figure: no text under 14 pt, no main curve under 2 pt."""
+    demos, policy, history, result = hard
+    bc, expert = result.episodes[0], demos.episodes[0]
+    draws = {
+        "plot_scene": lambda: task.plot_scene(bc, t=bc.length // 2),
+        "plot_pipes": lambda: task.plot_pipes("hard", num_pipes=4),
+        "plot_pd_response": lambda: controller.plot_pd_response(0.1, kd=0.0),
+        "plot_receding_horizon": lambda: chunking.plot_receding_horizon(bc),
+        "plot_mse_vs_l1": lambda: losses.plot_mse_vs_l1(),
+        "plot_training_curves": lambda: losses.plot_training_curves({"easy": history, "hard": history}),
+        "plot_expert_branches": lambda: trap.plot_expert_branches(demos.episodes),
+        "plot_bc_hits_the_wall": lambda: trap.plot_bc_hits_the_wall(demos.episodes, result.episodes),
+        "plot_commit_targets": lambda: trap.plot_commit_targets(demos, policy),
+        "plot_chunk_vs_expert": lambda: trap.plot_chunk_vs_expert(demos, policy),
+        "plot_crash_causes": lambda: trap.plot_crash_causes({"BC, hard": result, "expert": result}),
+        "plot_frame": lambda: frames.plot_frame(bc),
+        "plot_frame (expert)": lambda: frames.plot_frame(expert, t=10),
+    }
+    with plt.rc_context(base.SLIDE_STYLE):
+        for name, draw in draws.items():
+            assert_legible(draw().figure, name)
+            plt.close("all")
+
+
+def test_the_widgets_are_drawn_in_the_slide_style_at_a_slide_size(hard):
+    for box in (widgets.pd_controller_widget(), widgets.bimodal_mse_widget(),
+                widgets.chunking_widget(hard[1], steps=150)):
+        image = _find(box, W.Image)
+        width, height = _png_width(image.value), int.from_bytes(image.value[20:24], "big")
+        assert width <= 100 * base.SLIDE_FIGSIZE[0] and height <= 100 * base.SLIDE_FIGSIZE[1]
+    canvas = widgets._Canvas((10.0, 5.0), (0.1, 0.1, 0.9, 0.9))
+    canvas.draw(lambda ax: controller.plot_pd_response(ax=ax))
+    assert_legible(canvas.figure, "a widget's picture")

@@ -2,10 +2,11 @@
 
 | module | notebook | what it draws |
 |---|---|---|
-| :mod:`flappy.plots.base` | all | colours, axes, pipes, the bird, chunks; where a height lands at a double pipe |
+| :mod:`flappy.plots.base` | all | the slide style, colours, axes, pipes, the bird, chunks; where a height lands |
 | :mod:`flappy.plots.task` | 01 | the screen at one step; easy against hard pipes |
 | :mod:`flappy.plots.controller` | 01 | the PD controller's step response |
 | :mod:`flappy.plots.chunking` | 03 | predict 20, execute 10, re-plan |
+| :mod:`flappy.plots.passages` | 02, 05, 06 | flights past a double pipe, cut out and drawn on one stage |
 | :mod:`flappy.plots.losses` | 04 | MSE's and L1's best constant guess; training curves |
 | :mod:`flappy.plots.trap` | 02, 05 | the expert's two branches, BC flying into the wall, crash causes |
 | :mod:`flappy.plots.frames` | 05 | the episode player's frames |
@@ -19,7 +20,7 @@ the module: ``fb.plots.trap.plot_bc_hits_the_wall(...)``.
 
 import importlib
 
-MODULES = ("base", "task", "controller", "chunking", "losses", "trap", "frames", "flow", "escape")
+MODULES = ("base", "task", "controller", "chunking", "passages", "losses", "trap", "frames", "flow", "escape")
 
 
 def __getattr__(name: str):

@@ -10,24 +10,67 @@ pipes stand still and the bird moves right 3 px a step
 the centre of its wall (``HALF``): the upper opening at -75 px, the lower one
 at +75 px. Every plot function takes ``ax=None`` and returns the Axes; none
 calls ``plt.show()`` or writes a file.
+
+Slides: every picture is made to be read from the back row of a 1280x720
+projector. :data:`SLIDE_STYLE` (used by :func:`use_slide_style`, by
+:mod:`flappy.figures` and by :mod:`flappy.widgets`) draws at :data:`SLIDE_DPI`,
+with no text under :data:`MIN_FONT_PT` points and curves of at least
+:data:`MIN_LINE_PT`; a figure is at most :data:`SLIDE_FIGSIZE` inches, so that
+shown one to one (one inch = ``SLIDE_DPI`` px) it fits the slide. Colours are
+the Okabe-Ito palette, which survives a projector and colour-blind viewers.
 """
 
 from __future__ import annotations
 
+import textwrap
+
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Rectangle
+from matplotlib.transforms import ScaledTranslation
 
 from flappy import physics as ph
 from flappy.env import BIRD_YELLOW, PIPE_GREEN, SKY
 from flappy.rollout import Episode
 
-PIPE_COLOR, SKY_COLOR, BIRD_COLOR = (tuple(c / 255) for c in (PIPE_GREEN, SKY, BIRD_YELLOW))
-UPPER_COLOR, LOWER_COLOR = "tab:blue", "tab:orange"  # the expert's two choices, in every figure
-BC_COLOR = "tab:red"
-WALL_COLOR = "tab:green"
+PIPE_COLOR, BIRD_COLOR = (tuple(c / 255) for c in (PIPE_GREEN, BIRD_YELLOW))
+SKY_COLOR = tuple(0.5 + c / 510 for c in SKY)  # the game's sky, paler: dark dots and lines stand out on it
+# The Okabe-Ito palette: distinct for colour-blind viewers and on a washed-out projector.
+OKABE_ITO = {"black": "#000000", "orange": "#E69F00", "sky blue": "#56B4E9", "bluish green": "#009E73",
+             "yellow": "#F0E442", "blue": "#0072B2", "vermillion": "#D55E00", "reddish purple": "#CC79A7"}
+UPPER_COLOR, LOWER_COLOR = OKABE_ITO["blue"], OKABE_ITO["orange"]  # the expert's two choices, in every figure
+BC_COLOR = OKABE_ITO["vermillion"]
+ALT_COLOR = OKABE_ITO["reddish purple"]  # BC's every other plan, where successive plans overlap
+WALL_COLOR = "0.35"  # the wall between a double pipe's gaps: neutral grey, never green next to BC's vermillion
+SLIDE_DPI = 100  # one inch of a figure is 100 px on the slide, in figures/ and in the widgets
+SLIDE_FIGSIZE = (11.0, 5.6)  # the largest figure, inches: 1100 x 560 px leaves a 1280x720 slide room around it
+MIN_FONT_PT, MIN_LINE_PT = 14.0, 2.0  # the smallest text, and the thinnest main curve, at SLIDE_DPI
+SLIDE_STYLE = {
+    "figure.dpi": SLIDE_DPI, "savefig.dpi": SLIDE_DPI, "figure.figsize": (10.0, 5.0),
+    "font.size": 16, "axes.titlesize": 18, "axes.labelsize": 16, "xtick.labelsize": 14, "ytick.labelsize": 14,
+    "legend.fontsize": 14, "legend.title_fontsize": 14, "figure.titlesize": 18,
+    "lines.linewidth": 2.5, "lines.markersize": 8, "axes.linewidth": 1.2, "patch.linewidth": 1.2,
+    "xtick.major.width": 1.2, "ytick.major.width": 1.2, "xtick.major.size": 5, "ytick.major.size": 5,
+    "axes.prop_cycle": mpl.cycler(color=[OKABE_ITO[c] for c in ("blue", "orange", "bluish green", "vermillion",
+                                                                  "reddish purple", "sky blue", "black")]),
+    "legend.frameon": True, "legend.framealpha": 0.95, "legend.handlelength": 2.2,
+    "axes.titlepad": 10, "axes.titlelocation": "left", "axes.spines.top": False, "axes.spines.right": False,
+}
+
+
+def use_slide_style() -> None:
+    """Draw every figure of this session in :data:`SLIDE_STYLE`: call it once, in a notebook's setup cell."""
+    mpl.rcParams.update(SLIDE_STYLE)
+
+
+def wrap(text: str, width: int = 60) -> str:
+    """``text`` on lines of at most ``width`` characters (a title keeps its size and takes two lines instead)."""
+    return "\n".join(textwrap.fill(line, width) for line in text.split("\n"))
+
+
 Y_LABEL = "screen y (px, 0 = top)"
 CAUSE_WORDS = {"ceiling": "into the ceiling", "floor": "into the floor", "pipe": "into a pipe",
                "between_gaps": "into the wall between the two gaps"}
@@ -76,15 +119,27 @@ def screen_y_axis(ax: Axes, top: float = 0.0, bottom: float = ph.SCREEN_HEIGHT, 
 
 def wall_y_axis(ax: Axes, extent: float = 160.0) -> Axes:
     """Screen y relative to a double pipe's wall centre, with the two openings and the wall named."""
-    screen_y_axis(ax, -extent, extent, "screen y from the wall's centre (px)")
-    ax.set_yticks([-HALF, 0, HALF], [f"upper gap\n{-HALF:.0f}", "wall\n0", f"lower gap\n{HALF:.0f}"])
+    screen_y_axis(ax, -extent, extent, "above / below the wall (px)")
+    ax.set_yticks([-HALF, 0, HALF], [f"upper gap\n{HALF:.0f} above", "wall", f"lower gap\n{HALF:.0f} below"])
     return ax
 
 
-def legend_below(ax: Axes) -> None:
-    for line in ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, fontsize=9,
-                          frameon=False).get_lines():
-        line.set_linewidth(2.5)
+def legend_below(ax: Axes, ncol: int = 2, drop: float = 0.7) -> None:
+    """The legend ``drop`` inches under the axes (below the x label, never over the data), lines thick and opaque."""
+    below = ax.transAxes + ScaledTranslation(0, -drop, ax.figure.dpi_scale_trans)
+    _solid(ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), bbox_transform=below, ncol=ncol,
+                     frameon=False, columnspacing=1.2, handlelength=1.8))
+
+
+def legend_outside(ax: Axes, **kwargs) -> None:
+    """The legend right of the axes, so that it hides no pipe and no curve; ``kwargs`` go to ``ax.legend``."""
+    _solid(ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, frameon=False, **kwargs))
+
+
+def _solid(legend) -> None:
+    """A legend's sample lines thick and opaque, whatever the bundles they stand for."""
+    for line in legend.get_lines():
+        line.set_linewidth(max(3.5, line.get_linewidth()))
         line.set_alpha(1.0)
 
 
@@ -121,8 +176,8 @@ def draw_world(ax: Axes, gaps: np.ndarray, left: float, right: float) -> None:
 
 
 def draw_bird(ax: Axes, x: float, y: float) -> None:
-    """The bird, a 15 px disc centred at ``(x, y)`` px (round when the aspect is equal)."""
-    ax.add_patch(Circle((x, y), ph.BIRD_RADIUS, facecolor=BIRD_COLOR, edgecolor="black", zorder=5))
+    """The bird, a 15 px disc centred at ``(x, y)`` px (round when the aspect is equal), under the plan's dots."""
+    ax.add_patch(Circle((x, y), ph.BIRD_RADIUS, facecolor=BIRD_COLOR, edgecolor="black", zorder=1.5))
 
 
 def draw_chunks(ax: Axes, made: np.ndarray, chunks: np.ndarray, execute: int,
@@ -145,21 +200,22 @@ def draw_chunks(ax: Axes, made: np.ndarray, chunks: np.ndarray, execute: int,
     executed, discarded = [], []
     for n, color in enumerate(colors):
         x, y = cx[n :: len(colors)], cy[n :: len(colors)]
-        ax.plot(x.ravel(), y.ravel(), color=color, lw=0.8, alpha=0.5)
-        executed += ax.plot(x[:, :execute].ravel(), y[:, :execute].ravel(), "o", color=color, ms=5,
-                            label=f"executed: the first {execute} of {size}" if n == 0 else None)
-        discarded += ax.plot(x[:, execute:].ravel(), y[:, execute:].ravel(), "o", mfc="white", mec=color, ms=5,
-                             alpha=0.6, label="predicted, then discarded" if n == 0 else None)
+        ax.plot(x.ravel(), y.ravel(), color=color, lw=1.0, alpha=0.6)
+        executed += ax.plot(x[:, :execute].ravel(), y[:, :execute].ravel(), "o", color=color, ms=7, mec="black",
+                            mew=0.6, label=f"executed: the first {execute} of {size}" if n == 0 else None)
+        discarded += ax.plot(x[:, execute:].ravel(), y[:, execute:].ravel(), "o", mfc="white", mec=color, ms=7,
+                             mew=1.5, label="predicted, then discarded" if n == 0 else None)
     return executed, discarded
 
 
-def double_pipe_stage(ax: Axes) -> None:
-    """The single pipe before a double pipe and the double pipe itself, around the wall's centre."""
+def double_pipe_stage(ax: Axes, extent: float = 140.0) -> None:
+    """The single pipe before a double pipe and the double pipe itself, ``extent`` px around the wall's centre."""
     draw_pipe(ax, -ph.PIPE_SPACING, 0.0, 0.0, -400, 400)  # the single opening lines up with the wall
     draw_pipe(ax, 0.0, -HALF, HALF, -400, 400)
     ax.set_xlim(BEFORE, AFTER)
-    wall_y_axis(ax, 140)
+    wall_y_axis(ax, extent)
     ax.set_aspect("equal")
+    ax.set_anchor("W")  # a square picture at the left: its legend goes right of it, its title over both
     ax.set_xlabel("world x from the double pipe (px)")
 
 

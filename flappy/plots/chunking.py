@@ -10,7 +10,16 @@ from matplotlib.axes import Axes
 from matplotlib.legend_handler import HandlerTuple
 
 from flappy import physics as ph
-from flappy.plots.base import draw_chunks, draw_world, executed_steps, new_axes, screen_y_axis
+from flappy.plots.base import (
+    ALT_COLOR,
+    BC_COLOR,
+    draw_chunks,
+    draw_world,
+    executed_steps,
+    legend_outside,
+    new_axes,
+    screen_y_axis,
+)
 from flappy.rollout import Episode
 
 
@@ -42,7 +51,8 @@ def plot_receding_horizon(
     A triangle marks each query; its chunk's executed targets are filled dots,
     the rest (predicted, then thrown away when the policy re-plans) rings.
     The dots are target heights: the PD controller steers the bird towards
-    them, so the path lags behind. Successive plans alternate red and purple;
+    them, so the path lags behind. Successive plans alternate vermillion and
+    purple, so that where two overlap each stays readable (the legend says so);
     when they overlap more than twice (``execute`` small against ``chunk``)
     only every :func:`plan_stride`-th plan is drawn, and the legend says so.
 
@@ -52,32 +62,32 @@ def plot_receding_horizon(
     """
     if len(episode.chunks) == 0:
         raise ValueError("this episode has no predicted chunks: record one with evaluate(..., record=True)")
-    ax = new_axes(ax, (8.0, 4.5))
+    ax = new_axes(ax, (11.0, 5.6))
     if start is None or stop is None:
         start, stop = busiest_window(episode)
     stop = min(int(stop), episode.length)
     start = min(max(0, int(start)), stop)
     x, execute, size = episode.world_x(), executed_steps(episode), episode.chunks.shape[1]
     draw_world(ax, episode.gaps, x[start], x[stop] + ph.PIPE_SPEED * size)
-    (path,) = ax.plot(x[start : stop + 1], episode.bird_y[start : stop + 1], color="black", lw=2)
+    (path,) = ax.plot(x[start : stop + 1], episode.bird_y[start : stop + 1], color="black", lw=3)
     every = plan_stride(size, execute)
     shown = np.flatnonzero((episode.chunk_steps >= start) & (episode.chunk_steps <= stop))[::every]
     made = episode.chunk_steps[shown]
-    executed, discarded = draw_chunks(ax, made, episode.chunks[shown], execute, ("tab:red", "tab:purple"))
-    (replan,) = ax.plot(x[made], episode.bird_y[made], "v", color="black", ms=7)
+    executed, discarded = draw_chunks(ax, made, episode.chunks[shown], execute, (BC_COLOR, ALT_COLOR))
+    (replan,) = ax.plot(x[made], episode.bird_y[made], "v", color="black", ms=11, zorder=4)
     heights = np.r_[episode.bird_y[start : stop + 1], episode.chunks[shown].ravel() * ph.SCREEN_HEIGHT]
     pad = max(25.0, 0.15 * np.ptp(heights))
     screen_y_axis(ax, max(0.0, heights.min() - pad), min(float(ph.SCREEN_HEIGHT), heights.max() + pad))
     if episode.crash_cause is not None and stop == episode.length:
         ax.set_title(f"Predict {size}, execute {execute}: the bird crashes ({episode.crash_cause})")
     else:
-        ax.set_title(f"Predict {size}, execute {execute}, then re-plan from where the bird really is")
-    plans = "every plan shown" if every == 1 else f"every {_ordinal(every)} plan shown"
+        ax.set_title(f"Predict {size}, execute {execute},\nthen re-plan from where the bird really is")
+    plans = "every plan" if every == 1 else f"every {_ordinal(every)} plan"
     replans = "re-plan every step" if execute == 1 else f"re-plan every {execute} steps"
-    labels = ["path flown (the PD controller lags behind the targets)",
-              f"executed targets: the first {execute} of {size}", "predicted targets, then discarded",
-              f"{replans} ({plans})"]
-    alternate = "; successive plans red / purple" if len(made) > 1 else ""
-    ax.legend([path, tuple(executed), tuple(discarded), replan], labels, handler_map={tuple: HandlerTuple(None)},
-              title=f"dots: target heights{alternate}", title_fontsize=8, loc="best", fontsize=8, framealpha=0.9)
+    labels = ["path flown (it lags\nbehind the targets)", f"targets executed:\nthe first {execute} of {size}",
+              "targets predicted,\nthen discarded", f"{replans}\n({plans} shown)"]
+    alternate = "\nsuccessive plans take\nturns in two colours" if len(made) > 1 else ""
+    legend_outside(ax, handles=[path, tuple(executed), tuple(discarded), replan], labels=labels,
+                   handler_map={tuple: HandlerTuple(None)}, title=f"dots: target heights{alternate}",
+                   alignment="left", labelspacing=0.8)
     return ax

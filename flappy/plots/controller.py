@@ -11,7 +11,9 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.plots.base import new_axes, screen_y_axis
+from flappy.plots.base import OKABE_ITO, legend_outside, new_axes, screen_y_axis, wrap
+
+BIRD_CURVE = OKABE_ITO["blue"]
 
 
 def pd_response(
@@ -79,44 +81,44 @@ def plot_pd_response(target: float = 0.25, kp: float = ph.KP, kd: float = ph.KD,
         kp, kd: the gains (the environment's are 3.5 and 1.2). start_y: px, at rest before the jump.
         reference_kd: the comparison curve's ``kd``; None leaves it out.
     """
-    ax = new_axes(ax, (7.5, 4.0))
+    ax = new_axes(ax, (10.0, 5.2))
     t, goal = np.arange(steps + 1), target * ph.SCREEN_HEIGHT
     y, _ = pd_response(target, start_y, steps, kp, kd)
     crash = edge_crash(y)
-    shown = [_draw_crash(ax, y, crash, "tab:purple", 11), np.array([goal, start_y])]
+    shown = [_draw_crash(ax, y, crash, BIRD_CURVE, 14), np.array([goal, start_y])]
     if reference_kd is not None and reference_kd != kd:
         reference = pd_response(target, start_y, steps, kp, reference_kd)[0]
         reference_crash = edge_crash(reference)
         label = f"same jump with kd = {reference_kd:g}"
         if reference_crash is not None:
             label += f": crashes into the {reference_crash[1]} at step {reference_crash[0]}"
-        shown.append(_draw_crash(ax, reference, reference_crash, "grey", 9))
-        ax.plot(t[: len(shown[-1])], shown[-1], "--", color="grey", lw=1.2, label=label)
-    ax.step([-10, 0, steps], [start_y, goal, goal], where="post", color="black", lw=1, ls=":", label="target")
-    ax.plot(np.r_[-10, t[: len(shown[0])]], np.r_[start_y, shown[0]], color="tab:purple", lw=2.5,
+        shown.append(_draw_crash(ax, reference, reference_crash, "0.4", 12))
+        ax.plot(t[: len(shown[-1])], shown[-1], "--", color="0.4", lw=2.5, label=wrap(label, 30))
+    ax.step([-10, 0, steps], [start_y, goal, goal], where="post", color="black", lw=2, ls=":", label="target")
+    ax.plot(np.r_[-10, t[: len(shown[0])]], np.r_[start_y, shown[0]], color=BIRD_CURVE, lw=3.5,
             label=f"bird, kp {kp:g}, kd {kd:g}")
     up = goal < start_y
     if crash is not None:
         gains = "Without the brake (kd = 0)" if kd == 0 else f"With kp {kp:g} and kd {kd:g}"
-        ax.plot([], [], "x", color="tab:purple", ms=9, mew=2.5, label=f"crash: its edge touches the {crash[1]}")
-        ax.set_title(f"{gains} the bird {_crash_words(y, goal, start_y, crash)} at step {crash[0]}")
+        ax.plot([], [], "x", color=BIRD_CURVE, ms=12, mew=3, label=f"crash: its edge\ntouches the {crash[1]}")
+        title = f"{gains} the bird {_crash_words(y, goal, start_y, crash)} at step {crash[0]}"
     else:
         off = np.flatnonzero(np.abs(y - goal) > 5.0)  # steps still more than 5 px away
         settle = int(off[-1]) + 1 if len(off) else 0
         overshoot = float(np.max(goal - y) if up else np.max(y - goal))
         if settle > steps:
-            ax.set_title(f"Still not within 5 px of the target after {steps} steps")
+            title = f"Still not within 5 px of the target after {steps} steps"
         else:
-            ax.axvline(settle, color="tab:purple", lw=0.8, ls="-.", label=f"settled: within 5 px from step {settle}")
+            ax.axvline(settle, color=BIRD_CURVE, lw=2, ls="-.", label=f"settled: within 5 px\nfrom step {settle}")
             scroll = f"{ph.PIPE_SPEED * settle} px of pipe scroll at {ph.PIPE_SPEED} px/step"
-            ax.set_title(f"Momentum: the bird overshoots by {overshoot:.0f} px, settles after {settle} steps"
-                         if overshoot > 5.0 else
-                         f"No jumps: the bird eases onto its target in {settle} steps\n({scroll})")
-    ax.title.set_fontsize(11)
+            title = (f"Momentum: the bird overshoots by {overshoot:.0f} px, settles after {settle} steps"
+                     if overshoot > 5.0 else
+                     f"No jumps: the bird eases onto its target in {settle} steps\n({scroll})")
+    ax.set_title(wrap(title, 62))
     every = np.concatenate(shown)
     pad = 0.08 * max(np.ptp(every), 20.0)
     screen_y_axis(ax, max(0.0, every.min() - pad), min(float(ph.SCREEN_HEIGHT), every.max() + pad))
     ax.set_xlim(-10, steps)
     ax.set_xlabel("steps after the target changed")
-    ax.legend(loc="lower right" if up else "upper right", fontsize=9, framealpha=0.95)
+    legend_outside(ax)
     return ax

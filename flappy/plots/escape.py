@@ -12,15 +12,26 @@ from flappy import physics as ph
 from flappy.dagger import DaggerResult
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EvalResult
-from flappy.plots.base import BC_COLOR, CAUSE_WORDS, LOWER_COLOR, UPPER_COLOR, double_pipe_stage, legend_below, new_axes
-from flappy.plots.trap import double_gap_passages
+from flappy.plots.base import (
+    BC_COLOR,
+    CAUSE_WORDS,
+    LOWER_COLOR,
+    OKABE_ITO,
+    UPPER_COLOR,
+    double_pipe_stage,
+    legend_below,
+    legend_outside,
+    new_axes,
+    wrap,
+)
+from flappy.plots.passages import FIGSIZE, double_gap_passages, name_the_stage
 from flappy.rollout import Episode
 
-RUN_COLORS = ("tab:green", "tab:purple", "tab:brown", "tab:cyan", "tab:olive")
+RUN_COLORS = tuple(OKABE_ITO[c] for c in ("bluish green", "reddish purple", "sky blue", "black", "yellow"))
 
 
 def passage_outcome(passage: dict) -> str:
-    """How a passage of :func:`flappy.plots.trap.double_gap_passages` went: ``"upper"``, ``"lower"`` or ``"wall"``.
+    """How a passage of :func:`flappy.plots.passages.double_gap_passages` went: ``"upper"``, ``"lower"`` or ``"wall"``.
 
     ``"wall"`` is a crash between the two gaps; otherwise the gap on the side of
     the wall the bird was on when it reached the pipe (or when it crashed, if earlier).
@@ -43,8 +54,9 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
         episodes: recorded episodes, e.g. ``evaluate(policy, "hard", record=True).episodes``.
         title: the figure's title; by default one computed from the outcomes.
     """
-    ax = new_axes(ax, (7.0, 5.0))
+    ax = new_axes(ax, FIGSIZE)
     double_pipe_stage(ax)
+    name_the_stage(ax)
     passages = double_gap_passages(episodes)
     outcomes = [passage_outcome(p) for p in passages]
     counts = {o: outcomes.count(o) for o in ("upper", "lower", "wall")}
@@ -55,16 +67,16 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
         if mine:
             x = np.concatenate([np.r_[p["x"], np.nan] for p in mine])
             y = np.concatenate([np.r_[p["y"], np.nan] for p in mine])
-            ax.plot(x, y, color=color, lw=1, alpha=0.6, zorder=3 if outcome == "wall" else 2,
+            ax.plot(x, y, color=color, lw=2, alpha=0.6, zorder=3 if outcome == "wall" else 2,
                     label=f"{words} ({len(mine)})")
     wall_ends = np.array([(p["x"][-1], p["y"][-1]) for p, o in zip(passages, outcomes) if o == "wall"])
     if len(wall_ends):
-        ax.plot(*wall_ends.T, "x", color=BC_COLOR, ms=7, mew=2, zorder=4)
+        ax.plot(*wall_ends.T, "x", color=BC_COLOR, ms=9, mew=2.5, zorder=4)
     for cause in ph.CRASH_CAUSES:
         if cause != "between_gaps":
             ends = np.array([(p["x"][-1], p["y"][-1]) for p in passages if p["cause"] == cause])
             if len(ends):
-                ax.plot(*ends.T, "x", color="black", ms=7, mew=2, zorder=4,
+                ax.plot(*ends.T, "x", color="black", ms=9, mew=2.5, zorder=4,
                         label=f"crashed {CAUSE_WORDS[cause]} ({len(ends)})")
     n, wall = len(passages), counts["wall"]
     if title is None:
@@ -78,9 +90,9 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
             title = f"Each rollout commits to one gap per pipe; {wall} of {n} passages hit the wall"
         else:
             title = f"{wall} of {n} passages end in the wall between the gaps"
-    ax.set_title(title)
+    ax.set_title(wrap(title, 55))
     if passages:
-        legend_below(ax)
+        legend_outside(ax)
     return ax
 
 
@@ -102,23 +114,23 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
     """
     if not runs:
         raise ValueError("runs is empty: pass at least one name -> DaggerResult")
-    ax = new_axes(ax, (7.0, 4.5))
+    ax = new_axes(ax, (10.0, 5.6))
     bc_mean = next(iter(runs.values())).means[0] if bc_mean is None else float(bc_mean)
-    ax.axhline(MAX_STEPS, color="grey", ls=":", lw=1.2, label=f"the cap: {MAX_STEPS} steps")
-    ax.axhline(bc_mean, color=BC_COLOR, ls="--", lw=1.5, label=f"BC: {bc_mean:.0f} steps")
+    ax.axhline(MAX_STEPS, color="0.4", ls=":", lw=2.5, label=f"the cap: {MAX_STEPS} steps")
+    ax.axhline(bc_mean, color=BC_COLOR, ls="--", lw=2.5, label=f"BC: {bc_mean:.0f} steps")
     shift = 0.06 * (np.arange(len(runs)) - (len(runs) - 1) / 2)  # error bars side by side, not on top
     rounds = 0
     for (name, run), color, dx in zip(runs.items(), RUN_COLORS * len(runs), shift):
         k = np.arange(len(run.results))
         std = np.array([r.std for r in run.results])
-        ax.errorbar(k + dx, run.means, std, fmt="o-", color=color, lw=2, ms=5, capsize=4,
+        ax.errorbar(k + dx, run.means, std, fmt="o-", color=color, lw=3, ms=8, capsize=5, elinewidth=2,
                     label=f"{name}: {run.means[0]:.0f} → {run.means[-1]:.0f}")
         rounds = max(rounds, len(k) - 1)
     ax.set_xticks(range(rounds + 1), ["0\n(BC)", *map(str, range(1, rounds + 1))])
     ax.set_xlim(-0.3, rounds + 0.3)
     ax.set_ylim(0, 1.1 * MAX_STEPS)
     ax.set_xlabel("DAgger round")
-    ax.set_ylabel("episode length (mean ± std, steps)")
+    ax.set_ylabel("episode length\n(mean ± std, steps)")
     escaped = [_escaped(run.means, bc_mean) for run in runs.values()]
     relabelers = {run.relabeler for run, e in zip(runs.values(), escaped) if e}
     if all(escaped):
@@ -129,9 +141,9 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
         title = "DAgger escapes only with a consistent relabeller"
     else:
         title = "DAgger escapes only in " + ", ".join(n for n, e in zip(runs, escaped) if e)
-    ax.set_title(title)
-    # below the picture: where a run's curve passes depends on the CPU's float rounding (see flappy.figures)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.2), ncol=2, fontsize=9, frameon=False)
+    ax.set_title(wrap(title, 60))
+    # beside the picture: where a run's curve passes depends on the CPU's float rounding (see flappy.figures)
+    legend_below(ax, ncol=1, drop=0.95)
     return ax
 
 

@@ -22,13 +22,14 @@ from flappy.plots.base import (
     UPPER_COLOR,
     WALL_COLOR,
     gap_place,
-    legend_below,
+    legend_outside,
     new_axes,
     shares,
     wall_y_axis,
+    wrap,
 )
 
-END_COLORS = {"upper": UPPER_COLOR, "lower": LOWER_COLOR, "between": "tab:gray", "outside": "black"}
+END_COLORS = {"upper": UPPER_COLOR, "lower": LOWER_COLOR, "between": WALL_COLOR, "outside": "black"}
 END_WORDS = {"upper": "to the upper gap", "lower": "to the lower gap", "between": "into the wall",
              "outside": "beyond both gaps"}
 
@@ -157,35 +158,36 @@ def plot_flow_samples(
         bc_policy: a trained BC policy to query at the same state; None leaves it out.
         num_samples, seed: how many chunks to draw, and the seed of their noise.
     """
-    ax = new_axes(ax, (7.5, 5.6))
+    ax = new_axes(ax, (10.0, 5.6))
     state = _check_double(state)
     chunks = sample_chunks(policy, state, num_samples, seed)  # (S, 20)
     ends = chunk_ends(state, chunks)
     wall = (state[1] + state[2]) / 2
     j = np.arange(chunks.shape[1])
-    ax.axhspan(-HALF - ph.GAP_HALF, -HALF + ph.GAP_HALF, color=UPPER_COLOR, alpha=0.08)
-    ax.axhspan(HALF - ph.GAP_HALF, HALF + ph.GAP_HALF, color=LOWER_COLOR, alpha=0.08)
-    ax.axhspan(-HALF + ph.GAP_HALF, HALF - ph.GAP_HALF, color=WALL_COLOR, alpha=0.12, label="the wall")
+    ax.axhspan(-HALF - ph.GAP_HALF, -HALF + ph.GAP_HALF, color=UPPER_COLOR, alpha=0.1)
+    ax.axhspan(HALF - ph.GAP_HALF, HALF + ph.GAP_HALF, color=LOWER_COLOR, alpha=0.12)
+    ax.axhspan(-HALF + ph.GAP_HALF, HALF - ph.GAP_HALF, color=WALL_COLOR, alpha=0.15, label="the wall")
     for end in PLACES:
         mine = (chunks[ends == end] - wall) * ph.SCREEN_HEIGHT  # (M, 20) px from the wall
         if len(mine):
-            ax.plot(*_lines(j, mine), color=END_COLORS[end], lw=0.7, alpha=0.3,
-                    label=f"flow samples {END_WORDS[end]}: {len(mine)} of {len(chunks)}")
+            ax.plot(*_lines(j, mine), color=END_COLORS[end], lw=1.2, alpha=0.3,
+                    label=f"flow, {END_WORDS[end]}:\n{len(mine)} of {len(chunks)} samples")
     if demos is not None:
         outline = [patheffects.withStroke(linewidth=5, foreground="black")]
         for end, (mode, n) in _expert_modes(demos, state).items():
-            ax.plot(j, mode, color=END_COLORS[end], lw=3, path_effects=outline, zorder=4,
-                    label=f"expert's mode {END_WORDS[end]} (mean of {n} chunks)")
+            ax.plot(j, mode, color=END_COLORS[end], lw=3.5, path_effects=outline, zorder=4,
+                    label=f"expert, {END_WORDS[end]}\n(mean of {n} chunks)")
     bc_end = None
     if bc_policy is not None:
         bc = predict(bc_policy, state[None])  # (1, 20)
         bc_end = chunk_ends(state, bc)[0]
-        ax.plot(j, (bc[0] - wall) * ph.SCREEN_HEIGHT, "o-", color=BC_COLOR, lw=2.5, ms=5, zorder=5,
-                label="BC's prediction (the same every time)")
+        ax.plot(j, (bc[0] - wall) * ph.SCREEN_HEIGHT, "o-", color=BC_COLOR, lw=3.5, ms=8, zorder=5,
+                label="BC's prediction\n(the same every time)")
     ax.set_xlim(-0.5, len(j) - 0.5)
     ax.set_xticks(range(0, len(j), 5))
     wall_y_axis(ax, 150)
     ax.set_xlabel(f"steps ahead in the chunk (one state: dist_to_pipe = {state[0]:.3f})")
+    ax.set_ylabel("above / below the wall (px)")
     upper, lower, n = int(np.sum(ends == "upper")), int(np.sum(ends == "lower")), len(ends)
     if upper + lower >= 0.9 * n and min(upper, lower) >= 0.1 * n:
         title = "Flow samples commit to one gap or the other"
@@ -197,6 +199,6 @@ def plot_flow_samples(
         title += "; BC predicts the wall"
     elif bc_end is not None:
         title += f"; BC predicts {END_WORDS[bc_end].removeprefix('to ')}"
-    ax.set_title(title)
-    legend_below(ax)
+    ax.set_title(wrap(title, 55))
+    legend_outside(ax)
     return ax

@@ -12,12 +12,14 @@ from matplotlib.axes import Axes
 
 from flappy import physics as ph
 from flappy.env import render_frame
-from flappy.plots.base import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes
+from flappy.plots.base import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes, wrap
 from flappy.rollout import Episode
 
-# RGB of the plan painted on a frame: executed targets, discarded ones, the expert's, the path flown
-_EXECUTED, _DISCARDED, _EXPERT_PLAN, _TRAIL = (
-    np.array(c, dtype=np.uint8) for c in ((220, 30, 30), (240, 160, 160), (30, 70, 200), (255, 255, 255))
+# RGB of the plan painted on a frame: executed targets (vermillion), discarded ones (white), the expert's
+# (blue), the path flown (white), and the dark ring around every dot, which keeps it visible on the bird
+_EXECUTED, _DISCARDED, _EXPERT_PLAN, _TRAIL, _RING = (
+    np.array(c, dtype=np.uint8)
+    for c in ((213, 94, 0), (255, 255, 255), (0, 114, 178), (255, 255, 255), (20, 20, 20))
 )
 
 
@@ -37,6 +39,12 @@ def default_step(episode: Episode) -> int:
     return min(episode.length, (ph.FIRST_PIPE_X - ph.BIRD_X - 200) // ph.PIPE_SPEED)
 
 
+def _ringed(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray, radius: int = 4) -> None:
+    """Dots of ``color`` with a dark ring: readable on the sky, the pipes and the bird."""
+    _stamp(frame, xs, ys, _RING, radius + 1)
+    _stamp(frame, xs, ys, color, radius - 1)
+
+
 def _stamp(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray, radius: int = 3) -> None:
     """Paint discs of ``radius`` px centred at ``(xs, ys)`` into ``frame``, in place, clipped to it."""
     dy, dx = np.nonzero(np.hypot(*np.ogrid[-radius : radius + 1, -radius : radius + 1]) <= radius)
@@ -51,23 +59,24 @@ def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
 
     Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`). A
     policy's frame shows the chunk it is playing: the targets it will execute
-    red, those it will discard pale. The expert's frame shows its next 20
-    targets in blue: the chunk a policy learns there. White: the last ``trail`` positions.
+    vermillion, those it will discard white, every dot ringed in black and
+    painted over the bird, so none hides under it. The expert's frame shows its
+    next 20 targets in blue: the chunk a policy learns there. White: the last ``trail`` positions.
     """
     t = int(np.clip(t, 0, episode.length))
     frame = render_frame(float(episode.bird_y[t]), episode.gaps, t)
     past = np.arange(max(0, t - trail), t)
-    _stamp(frame, ph.BIRD_X - ph.PIPE_SPEED * (t - past), episode.bird_y[past], _TRAIL, radius=1)
+    _stamp(frame, ph.BIRD_X - ph.PIPE_SPEED * (t - past), episode.bird_y[past], _TRAIL, radius=2)
     if chunk_at(episode, t) is None:
         plan = episode.actions[t : t + 20]
-        _stamp(frame, ph.BIRD_X + ph.PIPE_SPEED * np.arange(len(plan)), plan * ph.SCREEN_HEIGHT, _EXPERT_PLAN)
+        _ringed(frame, ph.BIRD_X + ph.PIPE_SPEED * np.arange(len(plan)), plan * ph.SCREEN_HEIGHT, _EXPERT_PLAN)
         return frame
     made, chunk = chunk_at(episode, t)
     j = np.arange(len(chunk))
     xs, ys, ahead = ph.BIRD_X + ph.PIPE_SPEED * (made + j - t), chunk * ph.SCREEN_HEIGHT, j >= t - made
     played = j < executed_steps(episode)
-    _stamp(frame, xs[ahead & ~played], ys[ahead & ~played], _DISCARDED)
-    _stamp(frame, xs[ahead & played], ys[ahead & played], _EXECUTED)
+    _ringed(frame, xs[ahead & ~played], ys[ahead & ~played], _DISCARDED)
+    _ringed(frame, xs[ahead & played], ys[ahead & played], _EXECUTED)
     return frame
 
 
@@ -76,7 +85,7 @@ def frame_caption(episode: Episode, t: int) -> str:
     t = int(np.clip(t, 0, episode.length))
     end = f"crashes ({episode.crash_cause}) at step {episode.length}" if episode.crash_cause else "no crash"
     if len(episode.chunks):
-        plan = f"red: the {executed_steps(episode)} targets it will execute; pale: planned, then discarded"
+        plan = f"orange dots: the {executed_steps(episode)} targets it will execute; white: planned, then discarded"
     else:
         plan = "blue: the expert's next 20 targets"
         if episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
@@ -89,10 +98,9 @@ def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -
 
     Introduced in notebook 05. ``t=None`` picks :func:`default_step`, the frame the player opens on.
     """
-    ax = new_axes(ax, (8.0, 4.8))
+    ax = new_axes(ax, (10.0, 5.6))
     t = default_step(episode) if t is None else int(t)
     ax.imshow(episode_frame(episode, t), extent=(0, ph.SCREEN_WIDTH, ph.SCREEN_HEIGHT, 0))
-    ax.set_xlabel("screen x (px)")
     ax.set_ylabel(Y_LABEL)
     if len(episode.chunks) and episode.crash_cause and t >= episode.length - episode.chunks.shape[1]:
         headline = f"Its plan runs {CAUSE_WORDS[episode.crash_cause]}"
@@ -100,7 +108,6 @@ def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -
         headline = f"The expert has picked the {('upper', 'lower')[episode.commitment[t]]} gap"
     else:
         headline = f"Step {t}"
-    ax.set_title(headline, pad=16)
-    ax.text(0.5, 1.01, frame_caption(episode, t), ha="center", va="bottom", fontsize=8,
-            transform=ax.transAxes)
+    ax.set_title(headline)
+    ax.set_xlabel(wrap(frame_caption(episode, t), 80), loc="left")
     return ax

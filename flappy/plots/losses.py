@@ -12,10 +12,24 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.ticker import ScalarFormatter
+from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
 
 from flappy import physics as ph
-from flappy.plots.base import LOWER_COLOR, MODES, PLACE_WORDS, UPPER_COLOR, WALL_COLOR, gap_place, new_axes
+from flappy.plots.base import (
+    LOWER_COLOR,
+    MODES,
+    OKABE_ITO,
+    PLACE_WORDS,
+    UPPER_COLOR,
+    WALL_COLOR,
+    gap_place,
+    legend_outside,
+    new_axes,
+    wrap,
+)
+
+MSE_COLOR, L1_COLOR = OKABE_ITO["reddish purple"], OKABE_ITO["bluish green"]
+RUN_COLORS = (OKABE_ITO["bluish green"], OKABE_ITO["vermillion"], OKABE_ITO["blue"], OKABE_ITO["black"])
 
 if TYPE_CHECKING:  # only a type here: the pictures do not depend on the training code
     from flappy.train import History
@@ -33,17 +47,31 @@ def bimodal_targets(
 
 
 def _minimisers_title(targets: np.ndarray, mean: float, median: float, modes: tuple[float, float] | None) -> str:
+    """Where the mean and the median land (:func:`gap_place`), and what is odd about the openings, if anything."""
     if modes is None:
         return "MSE picks the mean, L1 the median"
     lo, hi = sorted(modes)
+    notes = []
+    if hi - lo < ph.GAP_HEIGHT:
+        notes.append("one opening: both modes at one height" if hi == lo else
+                     f"the openings overlap ({hi - lo:.0f} px apart): no wall between them")
+    if modes[0] > modes[1]:
+        notes.append("the upper mode is now below the lower one; gaps are named by height")
+    where = _where_they_land(targets, mean, median, lo, hi)
+    return where + "".join(f"\n({note})" for note in notes)
+
+
+def _where_they_land(targets: np.ndarray, mean: float, median: float, lo: float, hi: float) -> str:
     at_mean, at_median = (PLACE_WORDS[str(gap_place(p, lo, hi))] for p in (mean, median))
     if at_mean == at_median == "the wall":
-        upper = float(np.mean(np.abs(targets - min(modes)) < np.abs(targets - max(modes))))
+        upper = float(np.mean(np.abs(targets - lo) < np.abs(targets - hi)))
         if abs(upper - 0.5) < 0.05:
             return f"At a {100 * upper:.0f}/{100 * (1 - upper):.0f} split both land in the wall"
         return "Both MSE's and L1's best guesses land in the wall"
     if at_mean == at_median:
         return f"Both MSE's and L1's best guesses land in {at_mean}"
+    if at_median == "the wall":
+        return f"MSE's best guess lands in {at_mean}; L1's in the wall"
     if at_mean == "the wall":
         return f"MSE's best guess lands in the wall; L1's picks {at_median}"
     return f"MSE's best guess lands in {at_mean}, L1's in {at_median}"
@@ -67,7 +95,7 @@ def plot_mse_vs_l1(
         modes: the two openings' centres, px, to shade the openings and the wall
             between; ``MODES`` when ``targets`` is None.
     """
-    ax = new_axes(ax, (7.0, 4.0))
+    ax = new_axes(ax, (10.0, 5.6))
     if targets is None:
         targets, modes = bimodal_targets(), MODES if modes is None else modes
     targets = np.asarray(targets, dtype=np.float64)
@@ -79,24 +107,24 @@ def plot_mse_vs_l1(
         close = hi - lo < 70  # the two names would overlap: put the lower one lower
         for centre, name, color, height in ((lo, "upper gap", UPPER_COLOR, 0.6),
                                             (hi, "lower gap", LOWER_COLOR, 0.52 if close else 0.6)):
-            ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.1)
-            ax.text(centre, height, name, ha="center", fontsize=9, color=color)
+            ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.15)
+            ax.text(centre, height, name, ha="center", color=color, fontweight="bold")
         if hi - lo > ph.GAP_HEIGHT:
-            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color=WALL_COLOR, alpha=0.15, label="the wall")
+            ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color=WALL_COLOR, alpha=0.2, label="the wall")
     counts, edges = np.histogram(targets, bins=np.arange(0, ph.SCREEN_HEIGHT + 1, 4))
-    ax.stairs(0.35 * counts / counts.max(), edges, fill=True, color="grey", alpha=0.6,
+    ax.stairs(0.35 * counts / counts.max(), edges, fill=True, color="0.3", alpha=0.7,
               label="targets (histogram)")
-    ax.plot(p, mse / mse.max(), color="tab:purple", lw=2, label="MSE(p)")
-    ax.plot(p, l1 / l1.max(), color="tab:cyan", lw=2, label="L1(p)")
+    ax.plot(p, mse / mse.max(), color=MSE_COLOR, lw=3, label="MSE(p)")
+    ax.plot(p, l1 / l1.max(), color=L1_COLOR, lw=3, label="L1(p)")
     mean, median = float(targets.mean()), float(np.median(targets))
-    ax.axvline(mean, color="tab:purple", ls="--", lw=1.5, label=f"mean = MSE's best p ({mean:.0f})")
-    ax.axvline(median, color="tab:cyan", ls=":", lw=2, label=f"median = L1's best p ({median:.0f})")
+    ax.axvline(mean, color=MSE_COLOR, ls="--", lw=3, label=f"mean = MSE's\nbest p ({mean:.0f})")
+    ax.axvline(median, color=L1_COLOR, ls=":", lw=3.5, label=f"median = L1's\nbest p ({median:.0f})")
     ax.set_xlim(0, ph.SCREEN_HEIGHT)
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("constant prediction p (screen y, px; 0 = top)")
     ax.set_ylabel("loss (scaled to 1)")
     ax.set_title(_minimisers_title(targets, mean, median, modes))
-    ax.legend(loc="upper center", fontsize=8, ncol=2, framealpha=0.95)
+    legend_outside(ax)
     return ax
 
 
@@ -156,15 +184,17 @@ def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) 
     Args:
         histories: name -> :class:`~flappy.train.History`.
     """
-    ax = new_axes(ax, (6.0, 4.0))
-    for name, history in histories.items():
+    ax = new_axes(ax, (10.0, 5.2))
+    for (name, history), color in zip(histories.items(), RUN_COLORS * len(histories)):
         epochs = np.arange(1, len(history.losses) + 1)
-        ax.plot(epochs, history.losses, "o-", ms=3, lw=1.5, label=f"{name} (final {history.final_loss:.4f})")
+        ax.plot(epochs, history.losses, "o-", ms=6, lw=3, color=color,
+                label=f"{name} (final {history.final_loss:.4f})")
     ax.set_yscale("log")
+    ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
     ax.yaxis.set_major_formatter(ScalarFormatter())
-    ax.yaxis.set_minor_formatter(ScalarFormatter())
+    ax.yaxis.set_minor_formatter(NullFormatter())  # at slide size, a label on every minor tick would collide
     ax.set_xlabel("epoch")
     ax.set_ylabel("MSE training loss")
-    ax.set_title(_training_title(histories), fontsize=11)
-    ax.legend(fontsize=9)
+    ax.set_title(wrap(_training_title(histories), 58))
+    ax.legend()
     return ax
