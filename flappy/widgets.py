@@ -155,11 +155,12 @@ def chunking_widget(
         difficulty: where to fly. steps: the longest flight, whose busiest stretch is shown. seed: the episode's seed.
 
     Returns:
-        a VBox: the picture above sliders ``predicted`` and ``executed``.
+        a VBox: the picture above sliders ``predicted`` and ``executed`` and a note (when a
+        slider had to follow the other); its ``window`` is the ``(start, stop)`` steps shown.
     """
     policy = default_policy(difficulty) if policy is None else policy
     window = busiest_window(simulate_chunking(policy, difficulty, steps=steps, seed=seed))
-    canvas = _Canvas((11.0, 5.6), (0.08, 0.11, 0.76, 0.86))
+    canvas = _Canvas((11.0, 5.6), (0.08, 0.11, 0.72, 0.86))
     chunk = W.IntSlider(value=ACTION_CHUNK, min=1, max=ACTION_CHUNK, description="predicted", **_wide())
     execute = W.IntSlider(value=EXECUTE_STEPS, min=1, max=ACTION_CHUNK, description="executed", **_wide())
     note = W.HTML(_NOTE.format(""))
@@ -177,7 +178,9 @@ def chunking_widget(
     chunk.observe(redraw, names="value")
     execute.observe(redraw, names="value")
     redraw()
-    return W.VBox([canvas.image, W.HBox([chunk, execute], layout=_ROW), note])
+    box = W.VBox([canvas.image, W.HBox([chunk, execute], layout=_ROW), note])
+    box.window = window  # the (start, stop) steps shown: busiest_window of the static twin's episode
+    return box
 
 
 _NOTE = "<span style='font-size: 18px'>{}</span>"

@@ -68,3 +68,43 @@ def test_the_command_line_writes_into_another_folder(tmp_path, one_figure):
     assert figures.main(["--out", str(tmp_path)]) == 0
     assert [p.name for p in tmp_path.iterdir()] == ["pd_response.png"]
     assert figures.main(["--check", "--out", str(tmp_path)]) == 0
+
+
+@pytest.fixture(scope="module")
+def tiny_runs():
+    """Every run figures.py draws, on small real data: BC and flow trained for one epoch, DAgger one round."""
+    import flappy as fb
+    from flappy.dagger import dagger
+    from flappy.losses import mse_loss
+    from flappy.recipes import Run
+
+    def bc(difficulty: str) -> Run:
+        demos = fb.collect_demos(difficulty, episodes=2, seed=0)
+        policy = fb.BCPolicy()
+        history = fb.train(policy, mse_loss, demos, epochs=2, progress=False)
+        return Run(policy, demos, history, fb.evaluate(policy, difficulty, episodes=3, record=True))
+
+    easy, hard = bc("easy"), bc("hard")
+    expert = fb.evaluate_expert(fb.expert.Expert("hard", seed=0), episodes=3)
+    flow = fb.recipes.flow_recipe("hard", demo_episodes=2, epochs=1, eval_episodes=3, record=True)
+    rounds = [dagger(hard.policy, hard.demos, r, rounds=1, rollout_episodes=2, epochs=1, eval_episodes=2)
+              for r in ("deterministic", "stochastic")]
+    return (easy, hard, expert), (flow, *rounds)
+
+
+def test_every_figure_is_legible_on_a_slide(tiny_runs, monkeypatch):
+    """Each figure of figures/, drawn at its size under the slide style: text >= 14 pt, main curves >= 2 pt."""
+    import matplotlib.pyplot as plt
+    from plot_checks import assert_legible
+
+    from flappy.plots.base import SLIDE_STYLE
+
+    monkeypatch.setattr(figures, "runs", lambda: tiny_runs[0])
+    monkeypatch.setattr(figures, "escape_runs", lambda: tiny_runs[1])
+    with plt.rc_context(SLIDE_STYLE):
+        for name in figures.FIGURES:
+            fig = figures.make_figure(name)
+            try:
+                assert_legible(fig, name)
+            finally:
+                plt.close(fig)

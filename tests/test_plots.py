@@ -134,6 +134,19 @@ def test_chunking_widget_reflies_when_the_chunk_changes(hard):
     assert executed.value == 2, "executing more than was predicted is impossible, so it is clipped"
 
 
+def test_chunking_widget_opens_on_its_static_twins_window(hard):
+    policy = hard[1]
+    flight = fb.evaluate(policy, "easy", episodes=1, record=True).episodes[0]  # notebook 03's static figure
+    assert np.array_equal(widgets.simulate_chunking(policy).bird_y, flight.bird_y), "the same episode"
+    assert widgets.chunking_widget(policy, "easy").window == chunking.busiest_window(flight)
+
+
+def test_chunking_widget_says_when_it_clips_executed(hard):
+    box = widgets.chunking_widget(hard[1], steps=150)
+    _find(box, W.IntSlider, "predicted").value = 5
+    assert "cannot exceed predicted, so it is now 5" in box.children[-1].value
+
+
 def test_simulate_chunking_records_the_shorter_chunks(hard):
     episode = widgets.simulate_chunking(hard[1], "easy", chunk=5, execute=2, steps=40)
     assert episode.chunks.shape == (20, 5)

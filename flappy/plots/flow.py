@@ -170,7 +170,7 @@ def plot_flow_samples(
     for end in PLACES:
         mine = (chunks[ends == end] - wall) * ph.SCREEN_HEIGHT  # (M, 20) px from the wall
         if len(mine):
-            ax.plot(*_lines(j, mine), color=END_COLORS[end], lw=1.2, alpha=0.3,
+            ax.plot(*_lines(j, mine), color=END_COLORS[end], lw=2, alpha=0.15,
                     label=f"flow, {END_WORDS[end]}:\n{len(mine)} of {len(chunks)} samples")
     if demos is not None:
         outline = [patheffects.withStroke(linewidth=5, foreground="black")]

@@ -104,9 +104,9 @@ def plot_mse_vs_l1(
     mse, l1 = np.mean(diff**2, axis=1), np.mean(np.abs(diff), axis=1)
     if modes is not None:
         lo, hi = sorted(modes)
-        close = hi - lo < 70  # the two names would overlap: put the lower one lower
+        close = hi - lo < 125  # the two names would overlap: put the lower one lower
         for centre, name, color, height in ((lo, "upper gap", UPPER_COLOR, 0.6),
-                                            (hi, "lower gap", LOWER_COLOR, 0.52 if close else 0.6)):
+                                            (hi, "lower gap", LOWER_COLOR, 0.48 if close else 0.6)):
             ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.15)
             ax.text(centre, height, name, ha="center", color=color, fontweight="bold")
         if hi - lo > ph.GAP_HEIGHT:
