@@ -171,12 +171,12 @@ def plot_flow_samples(
         mine = (chunks[ends == end] - wall) * ph.SCREEN_HEIGHT  # (M, 20) px from the wall
         if len(mine):
             ax.plot(*_lines(j, mine), color=END_COLORS[end], lw=2, alpha=0.15,
-                    label=f"flow, {END_WORDS[end]}:\n{len(mine)} of {len(chunks)} samples")
+                    label=f"flow {END_WORDS[end]}:\n{len(mine)} of {len(chunks)} samples")
     if demos is not None:
         outline = [patheffects.withStroke(linewidth=5, foreground="black")]
         for end, (mode, n) in _expert_modes(demos, state).items():
             ax.plot(j, mode, color=END_COLORS[end], lw=3.5, path_effects=outline, zorder=4,
-                    label=f"expert, {END_WORDS[end]}\n(mean of {n} chunks)")
+                    label=f"expert {END_WORDS[end]}\n(mean of {n} chunks)")
     bc_end = None
     if bc_policy is not None:
         bc = predict(bc_policy, state[None])  # (1, 20)
