@@ -1,0 +1,31 @@
+"""Run All on every shipped student copy, exercises untouched, completes without an error.
+
+Each unattempted exercise falls back to the reference with a one-line banner,
+so a student who opens a copy and presses Run All sees the whole lesson.
+"""
+
+import os
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+
+COPIES = sorted((Path(__file__).resolve().parents[1] / "notebooks" / "exercises").glob("[0-9][0-9]_*.ipynb"))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", COPIES, ids=lambda p: p.name)
+def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
+    monkeypatch.setenv("TQDM_DISABLE", "1")
+    nb = nbformat.read(path, as_version=4)
+    client = NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}})
+    client.execute()  # raises CellExecutionError, naming the cell, on the first error
+    banners = [o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
+               if o.get("output_type") == "stream"]
+    if any("yours_or_reference" in c.source for c in nb.cells):
+        assert any("Using the reference" in text for text in banners), "an unattempted exercise names its fallback"
+
+
+def test_there_is_a_student_copy_of_every_lecture_notebook_with_exercises():
+    assert len(COPIES) == 6 and os.path.isdir(COPIES[0].parent)
