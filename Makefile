@@ -1,5 +1,6 @@
 # The README's commands. `make lab` opens the series, `make test` runs every test.
-# Both first build .venv (once, and again when pyproject.toml changes).
+# Both first build .venv (once, and again when pyproject.toml changes); with ENV=active they
+# use the active environment instead (a conda env built from environment.yml).
 
 PYTHON ?= python3
 VENV ?= .venv
@@ -10,7 +11,14 @@ TORCH ?= torch==2.13.0
 # has the CPU build (about 200 MB): make setup TORCH_INDEX=https://download.pytorch.org/whl/cpu
 TORCH_INDEX ?=
 TORCH_INDEX_FLAGS := $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX),)
+ENV ?= venv
+ifeq ($(ENV),active)
+BIN := $(patsubst %/,%,$(dir $(shell command -v python)))
+SETUP :=
+else
 BIN := $(VENV)/bin
+SETUP := setup
+endif
 
 .PHONY: setup lab test lint execute figures exercises course bench clean
 
@@ -33,33 +41,32 @@ $(VENV)/.installed: pyproject.toml
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.
 LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
 
-lab: setup            ## open the series in JupyterLab
+lab: $(SETUP)            ## open the series in JupyterLab
 	$(BIN)/jupyter lab $(LAB_FLAGS) notebooks/
 
-test: setup           ## unit tests, checker tests, notebook sync, nbval over every notebook
+test: $(SETUP)           ## unit tests, checker tests, notebook sync, nbval over every notebook
 	$(BIN)/python -m ruff check flappy tests benchmarks
 	$(BIN)/python -m pytest
 
-lint: setup
+lint: $(SETUP)
 	$(BIN)/python -m ruff check flappy tests benchmarks
 
-execute: setup        ## re-execute every lecture notebook in place, then refresh the student copies (edits kept)
+execute: $(SETUP)        ## re-execute every lecture notebook in place, then refresh the student copies (edits kept)
 	$(BIN)/jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.record_timing=False \
 		notebooks/[0-9]*.ipynb
 	$(BIN)/python -m flappy.exercises
 
-figures: setup        ## regenerate figures/
+figures: $(SETUP)        ## regenerate figures/
 	$(BIN)/python -m flappy.figures
 
-exercises: setup      ## regenerate the student copies in notebooks/exercises/ (a student's edited copies are kept)
+exercises: $(SETUP)      ## regenerate the student copies in notebooks/exercises/ (a student's edited copies are kept)
 	$(BIN)/python -m flappy.exercises
 
-course: setup         ## write the nbgrader course into course/ (ignored by git); see docs/nbgrader.md
+course: $(SETUP)         ## write the nbgrader course into course/ (ignored by git); see docs/nbgrader.md
 	$(BIN)/python -m flappy.exercises --nbgrader course
 
-bench: setup          ## the timings the README quotes
+bench: $(SETUP)          ## the timings the README quotes
 	$(BIN)/python benchmarks/bench_bc.py
-	$(BIN)/python benchmarks/bench_step.py
 	$(BIN)/python benchmarks/bench_demos.py
 	$(BIN)/python benchmarks/bench_flow.py
 
