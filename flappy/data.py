@@ -11,6 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from flappy import arguments
 from flappy.expert import COMMIT_DISTANCE, DOUBLE_GAP_MIN, Expert
 from flappy.rollout import Episode, rollout
 
@@ -30,6 +31,7 @@ def window_chunks(actions: np.ndarray, chunk: int = ACTION_CHUNK) -> np.ndarray:
     Returns:
         ``(max(T - chunk + 1, 0), chunk)`` float32.
     """
+    chunk = arguments.positive_int("chunk", chunk)
     actions = np.asarray(actions, dtype=np.float32)
     if actions.ndim != 1:
         raise ValueError(f"actions must be one episode's targets, shape (T,), got {actions.shape}")

@@ -112,3 +112,9 @@ def test_the_moving_average_starts_at_the_first_raw_target_not_at_the_bird(diffi
     assert first == float(raw) and first != float(obs[3])
     obs, *_ = env.step(first)
     assert expert.act(obs) == first  # same raw target: the average stays on it from the start
+
+
+@pytest.mark.parametrize("chunk", [0, -1, 2.5, "3"])
+def test_window_chunks_names_a_chunk_that_is_not_a_positive_integer(chunk):
+    with pytest.raises(ValueError, match=f"chunk must be a positive integer, got {chunk!r}"):
+        fb.window_chunks(np.arange(30.0), chunk=chunk)
