@@ -81,15 +81,18 @@ def from_notebook(number: int, name: str, folder: Path | str = ".") -> object:
     return namespace[name]
 
 
-def yours_or_reference(yours: object, check: Callable[[object], CheckResult], reference: object) -> object:
+def yours_or_reference(
+    yours: object, check: Callable[[object], CheckResult], reference: object, name: str | None = None
+) -> object:
     """``yours`` if ``check(yours)`` says correct, else ``reference``; prints one line saying which.
 
     Args:
         yours: the student's class or function (or a :class:`NotFound` from :func:`from_notebook`).
         check: its checker, e.g. ``fb.checks.check_bc_policy``.
         reference: the library's answer, e.g. ``fb.BCPolicy``.
+        name: what to call it in the line; by default the reference's ``__name__``.
     """
-    label = getattr(reference, "__name__", repr(reference))
+    label = name or getattr(reference, "__name__", repr(reference))
     if isinstance(yours, NotFound):
         print(f"Using the reference {label}: could not bring yours ({yours.reason}).")
         return reference
