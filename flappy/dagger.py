@@ -27,16 +27,17 @@ from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
 from flappy.rollout import Episode
-from flappy.train import History, train
+from flappy.train import History, LossFn, train
 
 RELABELERS = ("deterministic", "stochastic")
 ROLLOUT_SEED = 2000  # DAgger's own rollouts are seeded 2000, 2001, ...: never the evaluation's 1000 + i
 
-# Measured on hard mode (seeds 0-2): fine-tuning for 5 epochs per round on the
-# aggregated data escapes the trap after 1-2 rounds and reaches 1000 by round 2-3,
-# at 0.3-1.5 s of training per round; retraining from scratch for as long is
-# slower to escape (334 -> 507 -> 908 -> 1000). 10 rollouts per round add up to
-# 10,000 visited states, which already outnumber BC's 4,900 demo pairs.
+# On the course's task, from the BC recipe (seed 0), fine-tuning 5 epochs of batch 256 a round on the
+# aggregated data goes 435 -> 918 -> 588 -> 364 -> 1000 with the deterministic relabeller: not monotone,
+# since the aggregate keeps BC's bimodal demos, whose pull shrinks only as relabelled states pile up
+# (10 rollouts a round: up to 10,000 states against BC's 9,810 pairs). Tried on the same start: 10 epochs
+# a round (303 -> ... -> 762), retraining from scratch for 15 (322 -> ... -> 865), batch 64 (921 -> 999
+# -> 420 -> 1000); none is steadier, so the cheapest stays. The stochastic relabeller stays trapped.
 DAGGER_ROUNDS = 4
 DAGGER_ROLLOUT_EPISODES = 10
 DAGGER_EPOCHS = 5
@@ -179,6 +180,7 @@ def dagger(
     eval_episodes: int = 50,
     eval_seed: int = EVAL_SEED,
     progress: bool = False,
+    loss_fn: LossFn = mse_loss,
 ) -> DaggerResult:
     """DAgger from a trained policy: roll out, relabel, aggregate, retrain, ``rounds`` times.
 
@@ -202,6 +204,7 @@ def dagger(
         seed: seeds each round's training (``seed + k``) and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after each round.
         progress: show training progress bars.
+        loss_fn: the loss of each round's training (notebook 06 passes the student's ``mse_loss``).
 
     Returns:
         :class:`DaggerResult` with the final policy and ``rounds + 1`` evaluations.
@@ -218,7 +221,7 @@ def dagger(
         rollout_seed = ROLLOUT_SEED + (k - 1) * rollout_episodes
         visited = evaluate(policy, difficulty, episodes=rollout_episodes, seed=rollout_seed, record=True)
         demos = aggregate(demos, expert_chunks(expert, visited.episodes))
-        histories.append(train(policy, mse_loss, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed + k,
+        histories.append(train(policy, loss_fn, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed + k,
                                progress=progress, reinit=reinit))
         results.append(evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed))
     name = relabeler if isinstance(relabeler, str) else repr(relabeler)

@@ -152,7 +152,7 @@ def collect_demos(
 
     Args:
         difficulty: ``"easy"`` or ``"hard"``.
-        episodes: how many expert episodes (5 is the notes' default, ~4900 pairs).
+        episodes: how many expert episodes (981 pairs each; the BC recipe takes 10).
         seed: the seed of everything random.
         expert: another demonstrator (for example a ``DeterministicExpert``);
             by default ``Expert(difficulty, seed=seed)``.

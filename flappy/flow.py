@@ -27,19 +27,19 @@ from torch import nn
 from flappy.data import ACTION_CHUNK
 
 # Euler steps from noise to a chunk. One step returns x0 + v(x0, 0), which is
-# about the mean chunk: the MSE answer again (92% of samples at a commit state
-# land in the wall). Measured on the recipe's hard-mode policy, 200 samples at
-# each of 20 commit states: 3 steps leave 7% in the wall and favour one gap 3:1;
-# 10 steps split 51% / 46% with 3% in the wall; 20 and 50 steps change that
-# little (2%, 1% in the wall) at 2x and 5x the cost.
+# about the mean chunk: the MSE answer again. Measured on the recipe's hard-mode
+# policy (seed 0, notebook 06), 200 samples at the first commit state of each of
+# 20 double pipes: 1 step puts 72% in the wall; 10 steps split 40% upper, 56%
+# lower, 3% in the wall. (On an earlier version of the task, 20 and 50 steps
+# changed that little at 2x and 5x the cost.)
 SAMPLE_STEPS = 10
 
 # Actions live in [0, 1] with mean ~0.5 and std ~0.15, while the noise is
 # N(0, I): the flow starts centred with a spread of 1. So the chunks are centred
 # and scaled to a comparable spread first, x = (a - 0.5) / ACTION_SCALE (std ~0.6,
 # the two gaps ~1.3 apart), and mapped back and clipped to [0, 1] after sampling.
-# Measured with the recipe, share of samples at commit states landing in the wall:
-# raw [0, 1] 17% (hard mode 934); [-1, 1] 4% (958); this scale 3% (964).
+# Measured with the recipe on an earlier version of the task, share of samples at
+# commit states landing in the wall: raw [0, 1] 17%; [-1, 1] 4%; this scale 3%.
 ACTION_CENTRE = 0.5
 ACTION_SCALE = 0.25
 

@@ -82,9 +82,9 @@ def bc_recipe(
 
 # Flow matching needs more data than BC: the two modes are seen only at the
 # double pipes, so 50 episodes (49,050 pairs, 300 coin flips of the expert)
-# rather than 5. Batch 512 with lr 3e-3 on one CPU thread; the loss sits near
-# 0.15-0.17 for the first ~7 epochs, then falls to ~0.07 by epoch 30. Measured
-# over training seeds 0-2: 964, 977 and 974 on hard mode.
+# rather than BC's 10. Batch 512 with lr 3e-3; the loss sits near 0.15-0.17 for
+# the first epochs, then falls. On the course's task (seed 0): hard 929 +/- 177
+# with 8 of 50 episodes in the wall, easy 992.
 FLOW_DEMO_EPISODES = 50
 FLOW_EPOCHS = 30
 FLOW_BATCH_SIZE = 512
@@ -142,6 +142,8 @@ def dagger_recipe(
     eval_episodes: int = EVAL_EPISODES,
     eval_seed: int = EVAL_SEED,
     progress: bool = False,
+    make_policy: Callable[[], nn.Module] = BCPolicy,
+    loss_fn: LossFn = mse_loss,
 ) -> DaggerResult:
     """:func:`bc_recipe`, then :func:`flappy.dagger.dagger` on its policy and demos.
 
@@ -155,12 +157,14 @@ def dagger_recipe(
         epochs: fine-tuning epochs per round on the aggregated data.
         seed: seeds the demos, the training and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after every round.
+        make_policy, loss_fn: the BC start's policy class and the loss of every training.
     Returns:
         :class:`~flappy.dagger.DaggerResult`: ``.policy``, ``.results`` (one
         :class:`EvalResult` per round, BC first), ``.result`` (the last), ``.demos``.
     """
-    start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress)
+    start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress,
+                      make_policy=make_policy, loss_fn=loss_fn)
     return dagger(
-        start.policy, start.demos, relabeler, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
+        start.policy, start.demos, relabeler, loss_fn=loss_fn, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
         seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress,
     )

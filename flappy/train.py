@@ -151,7 +151,8 @@ def train(
         shuffle = torch.Generator().manual_seed(seed)
         optimizer = torch.optim.Adam(policy.parameters(), lr=lr, fused=True)  # one kernel for all the weights
         policy.train()
-        bar = tqdm(range(epochs), desc="train", disable=not progress, leave=False)
+        # No disable=False: that would override TQDM_DISABLE, which nbval and `make execute` set.
+        bar = tqdm(range(epochs), desc="train", leave=False, **({} if progress else {"disable": True}))
         for epoch in bar:
             order = torch.randperm(len(states), generator=shuffle)
             epoch_states, epoch_actions = states[order], actions[order]  # minibatches are slices of these

@@ -167,7 +167,7 @@ def _training_title(histories: dict[str, History]) -> str:
     finals = {name: h.final_loss for name, h in histories.items()}
     if set(shapes.values()) == {"plateaus"}:
         if {"easy", "hard"} <= set(histories):
-            if finals["hard"] <= finals["easy"]:
+            if finals["hard"] <= 1.1 * finals["easy"]:  # as low, or within a tenth: the loss raises no flag
                 return "Both modes train smoothly: the loss does not warn that hard mode will crash"
             return "Both modes plateau; hard mode's loss ends higher than easy mode's"
         return "Every run's loss falls fast, then plateaus"
