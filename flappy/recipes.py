@@ -165,6 +165,6 @@ def dagger_recipe(
     start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress,
                       make_policy=make_policy, loss_fn=loss_fn)
     return dagger(
-        start.policy, start.demos, relabeler, loss_fn=loss_fn, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
-        seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress,
+        start.policy, start.demos, relabeler, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
+        seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress, loss_fn=loss_fn,
     )
