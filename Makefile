@@ -52,7 +52,7 @@ lint: $(SETUP)
 	$(BIN)/python -m ruff check flappy tests benchmarks
 
 execute: $(SETUP)        ## re-execute every lecture notebook in place, then refresh the student copies (edits kept)
-	$(BIN)/jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.record_timing=False \
+	TQDM_DISABLE=1 $(BIN)/jupyter nbconvert --to notebook --execute --inplace --ExecutePreprocessor.record_timing=False \
 		notebooks/[0-9]*.ipynb
 	$(BIN)/python -m flappy.exercises
 
