@@ -12,12 +12,15 @@ TORCH_INDEX ?=
 TORCH_INDEX_FLAGS := $(if $(TORCH_INDEX),--index-url $(TORCH_INDEX),)
 BIN := $(VENV)/bin
 
-.PHONY: setup lab test lint execute figures exercises course bench clean
+.PHONY: setup lab test lint execute figures exercises course slides bench clean
 
 setup: $(VENV)/.installed
 
-# JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides.
+# JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides,
+# and Alt+R starts or stops the deck (jupyterlab-slideshow's "Toggle Deck" button).
 LAB_OVERRIDES := $(VENV)/share/jupyter/lab/settings/overrides.json
+# The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/slides.py).
+SERVER_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.d/flappy-deck.json
 
 $(VENV)/.installed: pyproject.toml
 	@echo "== building $(VENV): pip, then $(TORCH) (the largest download), then the series and its tools"
@@ -26,8 +29,11 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/python -m pip install --progress-bar on $(TORCH_INDEX_FLAGS) "$(TORCH)"
 	$(BIN)/python -m pip install --progress-bar on -e ".[dev]"
 	mkdir -p $(dir $(LAB_OVERRIDES))
-	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false}}' \
-		> $(LAB_OVERRIDES)
+	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false},' \
+		'"@jupyterlab/shortcuts-extension:shortcuts": {"shortcuts": [' \
+		'{"command": "deck:toggle", "keys": ["Alt R"], "selector": ".jp-Notebook"}]}}' > $(LAB_OVERRIDES)
+	mkdir -p $(dir $(SERVER_CONFIG))
+	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.slides.DeckContentsManager"}}' > $(SERVER_CONFIG)
 	touch $@
 
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.
@@ -57,6 +63,9 @@ exercises: setup      ## regenerate the student copies in notebooks/exercises/ (
 course: setup         ## write the nbgrader course into course/ (ignored by git); see docs/nbgrader.md
 	$(BIN)/python -m flappy.exercises --nbgrader course
 
+slides: setup         ## one offline reveal.js deck per lecture notebook in slides/ (from the committed outputs)
+	$(BIN)/python -m flappy.slides slides
+
 bench: setup          ## the timings the README quotes
 	$(BIN)/python benchmarks/bench_bc.py
 	$(BIN)/python benchmarks/bench_step.py
@@ -64,4 +73,4 @@ bench: setup          ## the timings the README quotes
 	$(BIN)/python benchmarks/bench_flow.py
 
 clean:
-	rm -rf $(VENV) results .pytest_cache .ruff_cache
+	rm -rf $(VENV) results slides .pytest_cache .ruff_cache

@@ -15,7 +15,7 @@ dependencies:
   - tqdm
   - jupyter
   - jupyterlab>=4.0
-  - jupyterlab_rise
+  - jupyterlab-slideshow>=0.3.4
   - ipykernel
   - nbformat
   - nbconvert
@@ -25,4 +25,7 @@ dependencies:
   - ruff
   - pip
   - pip:
+      - sphinx-revealjs>=3
+      - jupyter-server-mathjax>=0.2.6
+      - playwright>=1.40
       - -e .

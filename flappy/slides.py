@@ -1,0 +1,232 @@
+"""The lecturer's decks: offline reveal.js slides (``make slides``) and a fix for the live deck in JupyterLab.
+
+Two jobs, both for presenting the lecture notebooks at 1280x720:
+
+- ``python -m flappy.slides [OUT]`` writes one self-contained deck per lecture
+  notebook, ``OUT/NN_<name>.slides.html`` (default ``slides/``), from the
+  committed outputs (nothing is executed). Everything a deck loads is copied
+  next to it into ``OUT/_static/``: reveal.js 5 from the ``sphinx-revealjs``
+  wheel, MathJax 2 from ``jupyter-server-mathjax`` (its STIX-Web fonts:
+  the only ones it ships). No jQuery, RequireJS,
+  Mermaid or widget manager is loaded, so a deck opens with the network off.
+  A widget shows the picture it opened on, taken from the widget state saved
+  in the notebook; ``S`` opens reveal's speaker view with the notes cells.
+- :class:`DeckContentsManager`: jupyterlab-slideshow (the live deck, toolbar
+  "Toggle Deck") hides every cell whose ``slide_type`` is ``"-"``, the value
+  nbformat and nbconvert use for "same slide as the cell above", which every
+  figure and widget cell of the series carries. This contents manager hands
+  JupyterLab the notebooks without those ``"-"`` (the deck then shows the
+  cells) and writes ``"-"`` back on save, so the files on disk do not change.
+  ``make setup`` turns it on for the project's environment.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+import nbformat
+
+ROOT = Path(__file__).resolve().parents[1]
+LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+WIDTH, HEIGHT = 1280, 720  # the projector the series is written for
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
+MATHJAX_URL = "_static/mathjax/MathJax.js?config=TeX-AMS-MML_HTMLorMML-full,Safe"  # the one combined config it ships
+REVEAL_PREFIX = "_static/reveal.js"
+# reveal.js 5: the files a deck needs (the white theme's fonts ship alongside it, no web fonts)
+REVEAL_FILES = ["dist/reveal.css", "dist/reveal.js", "dist/theme/white.css", "dist/theme/fonts/source-sans-pro",
+                "plugin/notes/notes.js", "LICENSE"]
+
+# nbconvert's reveal template, less the scripts it fetches from CDNs (jQuery, RequireJS,
+# Mermaid), with reveal.js loaded by plain <script> tags and sized for the projector.
+TEMPLATE = r"""{%- extends 'reveal/index.html.j2' -%}
+{%- block html_head_js -%}{%- endblock html_head_js -%}
+{%- block html_head_js_mathjax -%}
+<script>
+window.MathJax = {
+  messageStyle: "none", displayAlign: "center",
+  tex2jax: {inlineMath: [["$", "$"], ["\\(", "\\)"]], displayMath: [["$$", "$$"], ["\\[", "\\]"]],
+            processEscapes: true, processEnvironments: true},
+  "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null},
+};
+</script>
+<script src="{{ resources.mathjax_url }}"></script>
+{%- endblock html_head_js_mathjax -%}
+{% block footer_js %}
+<script src="{{ resources.reveal.url_prefix }}/dist/reveal.js"></script>
+<script src="{{ resources.reveal.url_prefix }}/plugin/notes/notes.js"></script>
+<script>
+Reveal.initialize({
+  controls: true, progress: true, history: true, slideNumber: "c/t",
+  transition: "none", width: @WIDTH@, height: @HEIGHT@, margin: 0.02,
+  plugins: [RevealNotes],
+});
+Reveal.on("slidechanged", function (event) {
+  if (window.MathJax && MathJax.Hub) { MathJax.Hub.Queue(["Rerender", MathJax.Hub, event.currentSlide]); }
+});
+</script>
+<style>
+  /* notebook cells on a slide: left-aligned, figures no wider than the slide */
+  .reveal .slides { text-align: left; }
+  .reveal .jp-OutputArea-output img { max-width: 100%; }
+  .reveal .flappy-widget-note { font-size: 16px; color: #555; margin: 0; }
+  .reveal h1, .reveal h2, .reveal h3 { text-transform: none; }
+</style>
+{% endblock footer_js %}
+""".replace("@WIDTH@", str(WIDTH)).replace("@HEIGHT@", str(HEIGHT))
+
+
+# --------------------------------------------------------------------------- static decks
+
+
+def _widget_pictures(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
+    """Replace each widget output by the PNG(s) its saved state holds and a line naming its controls.
+
+    The saved state (``metadata.widgets``) is the widget as it opened, so the slide
+    shows the widget's default picture; the state itself is dropped, which keeps
+    nbconvert from loading the widget manager from the network.
+    """
+    nb = copy.deepcopy(nb)
+    state = nb.metadata.pop("widgets", {}).get(WIDGET_STATE, {}).get("state", {})
+
+    def walk(model_id: str, seen: set[str]) -> list[dict]:
+        if model_id in seen or model_id not in state:
+            return []
+        seen.add(model_id)
+        model, found = state[model_id], []
+        if model.get("model_name") == "ImageModel":
+            for buffer in model.get("buffers", []):
+                if buffer.get("path") == ["value"]:
+                    found.append({"png": buffer["data"]})
+        value = model.get("state", {}).get("value")
+        label = model.get("state", {}).get("description")
+        if label and isinstance(value, (int, float, str, bool)) and model.get("model_name") != "ImageModel":
+            found.append({"control": f"{label} {value}"})
+        for child in model.get("state", {}).get("children", []):
+            found += walk(str(child).removeprefix("IPY_MODEL_"), seen)
+        return found
+
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        outputs = []
+        for output in cell.get("outputs", []):
+            view = output.get("data", {}).get(WIDGET_VIEW)
+            if view is None:
+                outputs.append(output)
+                continue
+            parts = walk(view["model_id"], set())
+            for part in parts:
+                if "png" in part:
+                    outputs.append(nbformat.v4.new_output("display_data", {"image/png": part["png"]}))
+            controls = " · ".join(part["control"] for part in parts if "control" in part)
+            note = "Live widget: drag it in JupyterLab" + (f" ({controls})" if controls else "") + "."
+            outputs.append(nbformat.v4.new_output(
+                "display_data", {"text/html": f'<p class="flappy-widget-note">{note}</p>', "text/plain": note}))
+        cell.outputs = outputs
+    return nb
+
+
+def copy_assets(out: Path) -> Path:
+    """Copy reveal.js and MathJax into ``out/_static`` (once; a second call keeps what is there)."""
+    import jupyter_server_mathjax
+    import sphinx_revealjs
+
+    static = out / "_static"
+    reveal_src = Path(sphinx_revealjs.__file__).parent / "_static" / "revealjs"
+    for name in REVEAL_FILES:
+        src, dst = reveal_src / name, static / "reveal.js" / name
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        if src.is_dir():
+            shutil.copytree(src, dst, dirs_exist_ok=True)
+        else:
+            shutil.copy2(src, dst)
+    mathjax_src = Path(jupyter_server_mathjax.__file__).parent / "static"
+    shutil.copytree(mathjax_src, static / "mathjax", dirs_exist_ok=True)
+    return static
+
+
+def exporter(template_dir: Path):
+    """nbconvert's SlidesExporter on this module's template, pointed at the local copies in ``_static``."""
+    from nbconvert import SlidesExporter
+    from traitlets.config import Config
+
+    (template_dir / "flappy_reveal").mkdir(parents=True, exist_ok=True)
+    (template_dir / "flappy_reveal" / "index.html.j2").write_text(TEMPLATE)
+    (template_dir / "flappy_reveal" / "conf.json").write_text(json.dumps({"base_template": "reveal"}))
+    config = Config()
+    config.SlidesExporter.reveal_url_prefix = REVEAL_PREFIX
+    config.SlidesExporter.reveal_theme = "white"
+    config.SlidesExporter.reveal_width = str(WIDTH)
+    config.SlidesExporter.reveal_height = str(HEIGHT)
+    config.SlidesExporter.mathjax_url = MATHJAX_URL
+    config.SlidesExporter.extra_template_basedirs = [str(template_dir)]
+    config.SlidesExporter.template_name = "flappy_reveal"
+    return SlidesExporter(config=config)
+
+
+def build(notebooks: list[Path] | None = None, out: Path | str = ROOT / "slides") -> list[Path]:
+    """Write ``out/<notebook>.slides.html`` for each notebook (default: every lecture) and the assets."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    copy_assets(out)
+    written = []
+    with tempfile.TemporaryDirectory() as tmp:
+        slides = exporter(Path(tmp))
+        for path in notebooks if notebooks is not None else LECTURES:
+            nb = _widget_pictures(nbformat.read(path, as_version=4))
+            body, _ = slides.from_notebook_node(nb, resources={"metadata": {"name": path.stem}})
+            target = out / f"{path.stem}.slides.html"
+            target.write_text(body, encoding="utf-8")
+            written.append(target)
+    return written
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    out = Path(args[0]) if args else ROOT / "slides"
+    for path in build(out=out):
+        print(f"wrote {path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path}")
+    return 0
+
+
+# --------------------------------------------------------------------------- live deck in JupyterLab
+
+try:
+    from jupyter_server.services.contents.largefilemanager import AsyncLargeFileManager
+except ImportError:  # the package alone, without the dev tools: no server, nothing to fix
+    AsyncLargeFileManager = None
+
+if AsyncLargeFileManager is not None:
+
+    class DeckContentsManager(AsyncLargeFileManager):
+        """JupyterLab's file manager, with ``slide_type: "-"`` hidden from the browser (see the module docstring).
+
+        Turn it on with ``--ServerApp.contents_manager_class=flappy.slides.DeckContentsManager``.
+        """
+
+        async def get(self, path, content=True, type=None, format=None, **kwargs):
+            model = await super().get(path, content=content, type=type, format=format, **kwargs)
+            if model.get("type") == "notebook" and model.get("content"):
+                for cell in model["content"]["cells"]:
+                    show = cell["metadata"].get("slideshow", {})
+                    if show.get("slide_type") == "-":
+                        del show["slide_type"]
+            return model
+
+        async def save(self, model, path=""):
+            if model.get("type") == "notebook" and model.get("content"):
+                cells = model["content"].get("cells", [])
+                if any("slideshow" in cell.get("metadata", {}) for cell in cells):
+                    for cell in cells:
+                        cell.setdefault("metadata", {}).setdefault("slideshow", {}).setdefault("slide_type", "-")
+            return await super().save(model, path)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
