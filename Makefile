@@ -20,7 +20,7 @@ setup: $(VENV)/.installed
 # and Alt+R starts or stops the deck (jupyterlab-slideshow's "Toggle Deck" button).
 LAB_OVERRIDES := $(VENV)/share/jupyter/lab/settings/overrides.json
 # The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/slides.py).
-SERVER_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.d/flappy-deck.json
+SERVER_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.json
 
 $(VENV)/.installed: pyproject.toml
 	@echo "== building $(VENV): pip, then $(TORCH) (the largest download), then the series and its tools"

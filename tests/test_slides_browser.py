@@ -25,6 +25,8 @@ WIDTH, HEIGHT = slides.WIDTH, slides.HEIGHT
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
                  "--disable-component-update", "--disable-sync"]
 
+# How many vertical slides each horizontal slide holds (1 when it has no sub-slides).
+STACKS = "Reveal.getHorizontalSlides().map(s => Math.max(1, s.querySelectorAll(':scope > section').length))"
 # Show slide (h, v), wait for MathJax to settle, then measure the slide and anything cut off inside it.
 MEASURE = """async ([h, v]) => {
   Reveal.slide(h, v);
@@ -98,7 +100,7 @@ def _offline_page(browser, url):
 def test_every_slide_fits_1280x720(browser, decks, name):
     context, page, refused = _offline_page(browser, decks[name].as_uri())
     try:
-        stacks = page.evaluate("Reveal.getHorizontalSlides().map(s => Math.max(1, s.querySelectorAll(':scope > section').length))")
+        stacks = page.evaluate(STACKS)
         overflow = []
         for h, count in enumerate(stacks):
             for v in range(count):
