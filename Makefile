@@ -28,6 +28,8 @@ $(VENV)/.installed: pyproject.toml
 	$(BIN)/python -m pip install --upgrade --progress-bar on pip
 	$(BIN)/python -m pip install --progress-bar on $(TORCH_INDEX_FLAGS) "$(TORCH)"
 	$(BIN)/python -m pip install --progress-bar on -e ".[dev]"
+	@# the slideshow tool this replaced, in a .venv built before: its MathJax extension shows as broken
+	$(BIN)/python -m pip uninstall -y -q jupyterlab_rise jupyterlab-mathjax3 2>/dev/null || true
 	mkdir -p $(dir $(LAB_OVERRIDES))
 	printf '%s\n' '{"@jupyterlab/apputils-extension:notification": {"fetchNews": "false", "checkForUpdates": false},' \
 		'"@jupyterlab/shortcuts-extension:shortcuts": {"shortcuts": [' \
