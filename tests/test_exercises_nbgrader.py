@@ -159,6 +159,12 @@ def _points(source: nbformat.NotebookNode, after: str | None = None) -> float:
     return total
 
 
+def _manual_code_points(source: nbformat.NotebookNode) -> float:
+    """The points of the code answers graded by hand: solution cells that are graded themselves."""
+    return sum(grading(c)["points"] for c in source.cells
+               if c.cell_type == "code" and grading(c).get("solution") and grading(c).get("grade"))
+
+
 ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
                if any(map(has_markers, nbformat.read(p, as_version=4).cells))]
 
@@ -187,7 +193,8 @@ def test_nbgrader_grades_blank_wrong_and_right_submissions(course, assignment):
     nbgrader(course, "autograde", assignment)
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
         scores = {student: gb.find_submission(assignment, student).code_score for student in submissions}
-        assert gb.find_assignment(assignment).max_code_score == full > 0
+        # the maximum also counts code answers graded by hand (5.2's reflection), which autograde leaves at 0
+        assert gb.find_assignment(assignment).max_code_score == full + _manual_code_points(source) and full > 0
     assert scores == {student: expected for student, (_, expected) in submissions.items()}
     if "wrong" in submissions:
         assert 0 < scores["wrong"] < full or full - _points(source, after=spoiled) == 0

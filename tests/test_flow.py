@@ -154,10 +154,9 @@ def hard_flow():
 
 
 def first_commit_states(states: np.ndarray) -> np.ndarray:
-    """Indices of the first state of each double-gap pipe: the step the hard expert flips its coin."""
-    double = states[:, 2] - states[:, 1] > 0.05
-    new_pipe = np.r_[True, np.any(states[1:, 1:3] != states[:-1, 1:3], axis=1)]
-    return np.flatnonzero(double & new_pipe & fb.data.commit_mask(states))
+    """Indices of the first commit state at each double-gap pipe: the step the hard expert flips its coin."""
+    commit = fb.data.commit_mask(states)
+    return np.flatnonzero(commit & np.r_[True, ~commit[:-1]])
 
 
 def shares(policy, state: np.ndarray, samples: int = 200) -> tuple[float, float, float]:

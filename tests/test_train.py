@@ -79,7 +79,7 @@ def test_train_rejects_demos_that_do_not_pair_up(easy_demos):
 
 @pytest.mark.parametrize("bad_loss, match", [
     (lambda p, s, a: ((p(s) - a) ** 2).mean().item(), "scalar torch tensor, got float"),
-    (lambda p, s, a: nn.functional.mse_loss(p(s), a, reduction="none"), r"shape \(64, 20\)"),
+    (lambda p, s, a: nn.functional.mse_loss(p(s), a, reduction="none"), r"shape \(256, 20\)"),
     (lambda p, s, a: ((p(s) - a) ** 2).mean().detach(), "without a gradient"),
 ])
 def test_train_rejects_a_loss_that_is_not_a_scalar_with_a_gradient(easy_demos, bad_loss, match):
