@@ -152,20 +152,20 @@ def _dagger_rounds(fig: Figure) -> None:
 
 # name -> (how to draw it, size in inches, whether it shows a trained policy)
 FIGURES: dict[str, tuple[Callable[[Figure], None], tuple[float, float], bool]] = {
-    "bc_hits_the_wall": (_hero, (10.0, 5.6), True),
-    "expert_branches": (_expert_branches, (10.0, 5.6), False),
-    "commit_targets": (_commit_targets, (10.0, 5.6), True),
-    "chunk_vs_expert": (_chunk_vs_expert, (10.0, 5.6), True),
-    "pd_response": (_pd_response, (10.0, 5.2), False),
-    "easy_vs_hard_pipes": (_easy_vs_hard, (11.0, 5.6), False),
-    "receding_horizon": (_receding_horizon, (11.0, 5.6), True),
-    "bc_frame": (_bc_frame, (10.0, 5.6), True),
-    "training_curves": (_training_curves, (10.0, 5.2), True),
-    "mse_vs_l1": (_mse_vs_l1, (10.0, 5.6), False),
+    "bc_hits_the_wall": (_hero, (10.0, 4.6), True),
+    "expert_branches": (_expert_branches, (10.0, 4.6), False),
+    "commit_targets": (_commit_targets, (10.0, 4.6), True),
+    "chunk_vs_expert": (_chunk_vs_expert, (10.0, 4.6), True),
+    "pd_response": (_pd_response, (10.0, 4.4), False),
+    "easy_vs_hard_pipes": (_easy_vs_hard, (11.0, 4.6), False),
+    "receding_horizon": (_receding_horizon, (11.0, 4.6), True),
+    "bc_frame": (_bc_frame, (10.0, 4.6), True),
+    "training_curves": (_training_curves, (10.0, 4.4), True),
+    "mse_vs_l1": (_mse_vs_l1, (10.0, 4.6), False),
     "crash_causes": (_crash_causes, (10.0, 4.2), True),
-    "flow_samples": (_flow_samples, (10.0, 5.6), True),
-    "flow_branches": (_flow_branches, (10.0, 5.6), True),
-    "dagger_rounds": (_dagger_rounds, (10.0, 5.6), True),
+    "flow_samples": (_flow_samples, (10.0, 4.6), True),
+    "flow_branches": (_flow_branches, (10.0, 4.6), True),
+    "dagger_rounds": (_dagger_rounds, (10.0, 4.6), True),
 }
 
 

@@ -91,7 +91,7 @@ def pd_controller_widget() -> W.VBox:
     Returns:
         a VBox: the picture above sliders ``target``, ``kp`` and ``kd``.
     """
-    canvas = _Canvas((10.0, 5.2), (0.1, 0.12, 0.7, 0.84))  # room for a two-line title and the legend
+    canvas = _Canvas((10.0, 4.4), (0.1, 0.12, 0.7, 0.84))  # room for a two-line title and the legend
     target = _slider("target (0 = top)", 0.25, 0.05, 0.95, 0.01)
     kp = _slider("kp", ph.KP, 0.5, 8.0, 0.1)
     kd = _slider("kd", ph.KD, 0.0, 3.0, 0.05)
@@ -160,7 +160,7 @@ def chunking_widget(
     """
     policy = default_policy(difficulty) if policy is None else policy
     window = busiest_window(simulate_chunking(policy, difficulty, steps=steps, seed=seed))
-    canvas = _Canvas((11.0, 5.6), (0.08, 0.11, 0.72, 0.86))
+    canvas = _Canvas((11.0, 4.6), (0.08, 0.11, 0.72, 0.86))
     chunk = W.IntSlider(value=ACTION_CHUNK, min=1, max=ACTION_CHUNK, description="predicted", **_wide())
     execute = W.IntSlider(value=EXECUTE_STEPS, min=1, max=ACTION_CHUNK, description="executed", **_wide())
     note = W.HTML(_NOTE.format(""))
@@ -199,7 +199,7 @@ def bimodal_mse_widget() -> W.VBox:
     Returns:
         a VBox: the picture above sliders ``upper``, ``lower`` (px) and ``share upper``.
     """
-    canvas = _Canvas((10.0, 5.6), (0.09, 0.12, 0.74, 0.84))
+    canvas = _Canvas((10.0, 4.6), (0.09, 0.12, 0.74, 0.84))
     low, high = 40.0, 408.0
     upper = _slider("upper mode (px)", MODES[0], low, high, 1.0)
     lower = _slider("lower mode (px)", MODES[1], low, high, 1.0)

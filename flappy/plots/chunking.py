@@ -62,7 +62,7 @@ def plot_receding_horizon(
     """
     if len(episode.chunks) == 0:
         raise ValueError("this episode has no predicted chunks: record one with evaluate(..., record=True)")
-    ax = new_axes(ax, (11.0, 5.6))
+    ax = new_axes(ax, (11.0, 4.6))
     if start is None or stop is None:
         start, stop = busiest_window(episode)
     stop = min(int(stop), episode.length)

@@ -81,7 +81,7 @@ def plot_pd_response(target: float = 0.25, kp: float = ph.KP, kd: float = ph.KD,
         kp, kd: the gains (the environment's are 3.5 and 1.2). start_y: px, at rest before the jump.
         reference_kd: the comparison curve's ``kd``; None leaves it out.
     """
-    ax = new_axes(ax, (10.0, 5.2))
+    ax = new_axes(ax, (10.0, 4.4))
     t, goal = np.arange(steps + 1), target * ph.SCREEN_HEIGHT
     y, _ = pd_response(target, start_y, steps, kp, kd)
     crash = edge_crash(y)

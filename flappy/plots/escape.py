@@ -114,7 +114,7 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
     """
     if not runs:
         raise ValueError("runs is empty: pass at least one name -> DaggerResult")
-    ax = new_axes(ax, (10.0, 5.6))
+    ax = new_axes(ax, (10.0, 4.6))
     bc_mean = next(iter(runs.values())).means[0] if bc_mean is None else float(bc_mean)
     ax.axhline(MAX_STEPS, color="0.4", ls=":", lw=2.5, label=f"the cap: {MAX_STEPS} steps")
     ax.axhline(bc_mean, color=BC_COLOR, ls="--", lw=2.5, label=f"BC: {bc_mean:.0f} steps")

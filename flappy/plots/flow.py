@@ -158,7 +158,7 @@ def plot_flow_samples(
         bc_policy: a trained BC policy to query at the same state; None leaves it out.
         num_samples, seed: how many chunks to draw, and the seed of their noise.
     """
-    ax = new_axes(ax, (10.0, 5.6))
+    ax = new_axes(ax, (10.0, 4.6))
     state = _check_double(state)
     chunks = sample_chunks(policy, state, num_samples, seed)  # (S, 20)
     ends = chunk_ends(state, chunks)

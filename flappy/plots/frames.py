@@ -98,7 +98,7 @@ def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -
 
     Introduced in notebook 05. ``t=None`` picks :func:`default_step`, the frame the player opens on.
     """
-    ax = new_axes(ax, (10.0, 5.6))
+    ax = new_axes(ax, (10.0, 4.6))
     t = default_step(episode) if t is None else int(t)
     ax.imshow(episode_frame(episode, t), extent=(0, ph.SCREEN_WIDTH, ph.SCREEN_HEIGHT, 0))
     ax.set_ylabel(Y_LABEL)

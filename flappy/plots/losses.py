@@ -95,7 +95,7 @@ def plot_mse_vs_l1(
         modes: the two openings' centres, px, to shade the openings and the wall
             between; ``MODES`` when ``targets`` is None.
     """
-    ax = new_axes(ax, (10.0, 5.6))
+    ax = new_axes(ax, (10.0, 4.6))
     if targets is None:
         targets, modes = bimodal_targets(), MODES if modes is None else modes
     targets = np.asarray(targets, dtype=np.float64)
@@ -184,7 +184,7 @@ def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) 
     Args:
         histories: name -> :class:`~flappy.train.History`.
     """
-    ax = new_axes(ax, (10.0, 5.2))
+    ax = new_axes(ax, (10.0, 4.4))
     for (name, history), color in zip(histories.items(), RUN_COLORS * len(histories)):
         epochs = np.arange(1, len(history.losses) + 1)
         ax.plot(epochs, history.losses, "o-", ms=6, lw=3, color=color,

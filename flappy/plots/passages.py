@@ -72,7 +72,7 @@ def played_targets(episode: Episode) -> np.ndarray | None:
     return episode.chunks[q, j] * ph.SCREEN_HEIGHT
 
 
-FIGSIZE = (10.0, 5.6)
+FIGSIZE = (10.0, 4.6)
 
 
 def joined(xs: list[np.ndarray], ys: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:

@@ -28,7 +28,7 @@ def plot_scene(episode: Episode, t: int = 0, ax: Axes | None = None) -> Axes:
     Args:
         episode: a recorded :class:`~flappy.rollout.Episode`. t: ``0 <= t <= episode.length``.
     """
-    ax = new_axes(ax, (10.0, 5.6))
+    ax = new_axes(ax, (10.0, 4.6))
     t = int(np.clip(t, 0, episode.length))
     x = episode.world_x()  # (T + 1,)
     draw_world(ax, episode.gaps, x[t] - ph.BIRD_X, x[t] - ph.BIRD_X + ph.SCREEN_WIDTH)

@@ -228,7 +228,7 @@ def plot_crash_causes(results: dict[str, EvalResult], ax: Axes | None = None) ->
     Args:
         results: name -> :class:`~flappy.evaluate.EvalResult`, drawn top to bottom.
     """
-    ax = new_axes(ax, (10.0, 1.6 + 0.9 * len(results)))
+    ax = new_axes(ax, (10.0, min(4.6, 1.6 + 0.9 * len(results))))
     names = list(results)[::-1]  # barh draws the first row at the bottom
     rows = [f"{n}\n{results[n].mean:.0f} ± {results[n].std:.0f} steps" for n in names]
     table = {"reached 1000": np.array([len(results[n].lengths) - results[n].crashes for n in names])}
