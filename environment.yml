@@ -1,6 +1,6 @@
-# conda alternative to `make setup`:
+# conda alternative to the venv of `make setup` (README, Quickstart):
 #   conda env create -f environment.yml && conda activate flappy-bc
-#   jupyter lab notebooks/        (or: pytest)
+#   make lab ENV=active           make test ENV=active
 name: flappy-bc
 channels:
   - conda-forge
@@ -15,16 +15,17 @@ dependencies:
   - tqdm
   - jupyter
   - jupyterlab>=4.0
-  - jupyterlab-slideshow>=0.3.4
   - ipykernel
   - nbformat
   - nbconvert
   - nbclient
   - nbval>=0.11
+  - nbgrader>=0.9.6
   - pytest
   - ruff
   - pip
   - pip:
+      - jupyterlab-slideshow>=0.3.4
       - sphinx-revealjs>=3
       - jupyter-server-mathjax>=0.2.6
       - playwright>=1.40
