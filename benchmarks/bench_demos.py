@@ -11,7 +11,7 @@ import flappy as fb
 
 
 def main() -> None:
-    for difficulty, episodes in [("easy", 5), ("hard", 5), ("hard", 500)]:
+    for difficulty, episodes in [("easy", fb.recipes.DEMO_EPISODES), ("hard", fb.recipes.DEMO_EPISODES), ("hard", 500)]:
         best = float("inf")
         for _ in range(3):
             start = time.perf_counter()

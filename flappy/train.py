@@ -9,6 +9,7 @@ step. The only extras are a progress bar and the two CPU settings of
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -151,8 +152,9 @@ def train(
         shuffle = torch.Generator().manual_seed(seed)
         optimizer = torch.optim.Adam(policy.parameters(), lr=lr, fused=True)  # one kernel for all the weights
         policy.train()
-        # No disable=False: that would override TQDM_DISABLE, which nbval and `make execute` set.
-        bar = tqdm(range(epochs), desc="train", leave=False, **({} if progress else {"disable": True}))
+        # TQDM_DISABLE (set by nbval and `make execute`) is read here: tqdm.notebook's bar ignores it.
+        quiet = not progress or os.environ.get("TQDM_DISABLE", "").lower() in ("1", "true", "yes")
+        bar = tqdm(range(epochs), desc="train", leave=False, disable=quiet)
         for epoch in bar:
             order = torch.randperm(len(states), generator=shuffle)
             epoch_states, epoch_actions = states[order], actions[order]  # minibatches are slices of these

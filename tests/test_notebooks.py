@@ -45,3 +45,32 @@ def test_no_run_timestamps_are_committed(path):
     nb = nbformat.read(path, as_version=4)
     stamped = [i for i, cell in enumerate(nb.cells) if "execution" in cell.metadata]
     assert not stamped, f"{path.name}: cells {stamped} carry execution timestamps; run `make execute`"
+
+
+def _slides(nb):
+    """The cells of each slide: a slide or sub-slide cell and the cells after it, until the next one."""
+    groups: list[list] = []
+    for cell in nb.cells:
+        kind = cell.metadata.get("slideshow", {}).get("slide_type")
+        if kind in ("slide", "subslide") or not groups:
+            groups.append([])
+        groups[-1].append(cell)
+    return groups
+
+
+def _shows_a_picture(cell) -> bool:
+    if cell.cell_type != "code" or cell.metadata.get("slideshow", {}).get("slide_type") in ("skip", "notes"):
+        return False
+    data = [o.get("data", {}) for o in cell.get("outputs", [])]
+    return any("image/png" in d or "application/vnd.jupyter.widget-view+json" in d for d in data)
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_slide_with_a_figure_or_a_widget_has_speaker_notes(path):
+    nb = nbformat.read(path, as_version=4)
+    bare = [next((c.source.splitlines() or [""])[0] for c in group if c.cell_type == "markdown")
+            if any(c.cell_type == "markdown" for c in group) else "(no heading)"
+            for group in _slides(nb)
+            if any(map(_shows_a_picture, group))
+            and not any(c.metadata.get("slideshow", {}).get("slide_type") == "notes" for c in group)]
+    assert not bare, f"{path.name}: slides with a figure or widget and no notes cell: {bare}"
