@@ -46,7 +46,7 @@ BC_COLOR = OKABE_ITO["vermillion"]
 ALT_COLOR = OKABE_ITO["reddish purple"]  # BC's every other plan, where successive plans overlap
 WALL_COLOR = "0.35"  # the wall between a double pipe's gaps: neutral grey, never green next to BC's vermillion
 SLIDE_DPI = 100  # one inch of a figure is 100 px on the slide, in figures/ and in the widgets
-SLIDE_FIGSIZE = (11.0, 4.6)  # the largest figure, inches: 1100 x 460 px leaves a 1280x720 slide room for a heading, a line and the code
+SLIDE_FIGSIZE = (11.0, 4.6)  # the largest figure, inches: 1100 x 460 px, room on a 1280x720 slide for a heading
 MIN_FONT_PT, MIN_LINE_PT = 14.0, 2.0  # the smallest text, and the thinnest main curve, at SLIDE_DPI
 SLIDE_STYLE = {
     "figure.dpi": SLIDE_DPI, "savefig.dpi": SLIDE_DPI, "figure.figsize": (10.0, 4.4),
