@@ -76,6 +76,8 @@ Reveal.on("slidechanged", function (event) {
   .reveal .jp-OutputArea-output img { max-width: 100%; }
   .reveal .flappy-widget-note { font-size: 16px; color: #555; margin: 0; }
   .reveal h1, .reveal h2, .reveal h3 { text-transform: none; }
+  /* a checker's quoted text (the reflection's model answer) uses the slide's width, not the theme's 70% */
+  .reveal blockquote { width: auto; margin: 10px 0; }
 </style>
 {% endblock footer_js %}
 """.replace("@WIDTH@", str(WIDTH)).replace("@HEIGHT@", str(HEIGHT))

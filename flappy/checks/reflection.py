@@ -22,9 +22,9 @@ MODEL_ANSWER = (
     "between the two openings, so the bird flies into it and crashes."
 )
 IDEAS = (
-    "the cause in the data: from one state, the expert's chunks go to either opening (two modes);",
-    "what the loss does with it: MSE predicts their average, the conditional mean;",
-    "what that does to the bird: the average lies in the wall between the openings, so it crashes.",
+    "the cause in the data: from one state, the expert's chunks go to either opening (two modes)",
+    "what the loss does with it: MSE predicts their average, the conditional mean",
+    "what that does to the bird: the average lies in the wall between the openings, so it crashes",
 )
 _PLACEHOLDER = re.compile(r"your answer here|notimplementederror|### (begin|end) solution", re.IGNORECASE)
 
@@ -47,11 +47,11 @@ class Reflection:
 
     def _repr_markdown_(self) -> str:
         quoted = "\n".join(f"> {line}" if line else ">" for line in self.text.splitlines())
-        ideas = "\n".join(f"{i}. {idea}" for i, idea in enumerate(IDEAS, 1))
+        ideas = "; ".join(f"({i}) {idea}" for i, idea in enumerate(IDEAS, 1))  # one paragraph: fits a slide
         return (
             "\U0001f4dd **reflection (not graded).** Yours:\n\n"
             f"{quoted}\n\nA model answer:\n\n> {MODEL_ANSWER}\n\n"
-            f"Compare them: does yours say\n\n{ideas}\n\nIf one is missing, add it in your own words."
+            f"Compare them: does yours say {ideas}? If one is missing, add it in your own words."
         )
 
 
