@@ -36,10 +36,10 @@ class Reflection:
     text: str
 
     def __str__(self) -> str:
-        ideas = " ".join(f"({i}) {idea}" for i, idea in enumerate(IDEAS, 1))
+        ideas = "; ".join(f"({i}) {idea}" for i, idea in enumerate(IDEAS, 1))
         return (
             f"reflection (not graded). Yours: \"{self.text}\" A model answer: \"{MODEL_ANSWER}\" Compare them: "
-            f"does yours say {ideas} If one is missing, add it in your own words."
+            f"does yours say {ideas}? If one is missing, add it in your own words."
         )
 
     def __repr__(self) -> str:
