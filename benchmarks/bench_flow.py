@@ -8,7 +8,7 @@
 - flow sampling: one batched query of 50 states, and a whole 50-episode
   evaluation, at several numbers of Euler steps (with the mean episode length
   each reaches: one step draws the mean chunk, like BC);
-- DAgger: ``dagger_recipe("hard")`` with each relabeller, per round.
+- DAgger: ``fb.dagger`` from the BC recipe's policy with each relabeller, per round.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import torch
 import flappy as fb
 from flappy.cpu import small_net_cpu
 from flappy.flow import SAMPLE_STEPS
-from flappy.recipes import FLOW_EPOCHS, dagger_recipe, flow_recipe
+from flappy.recipes import FLOW_EPOCHS, bc_recipe, flow_recipe
 
 
 def timed(fn, *args, **kwargs):
@@ -59,14 +59,14 @@ def main() -> None:
         print(f"{steps:11d} {query_s / 20 * 1e3:17.2f} {eval_s:20.2f} {result.mean:10.0f}")
     policy.steps = SAMPLE_STEPS
 
-    print(f"\n{'DAgger (hard)':<24} {'total (s)':>9} {'s per round':>12}  mean per round (0 = BC)")
+    start, bc_s = timed(bc_recipe, "hard", eval_episodes=None)  # what dagger_recipe starts from
+    print(f"\nBC start (the recipe, no evaluation): {bc_s:.1f} s")
+    print(f"{'DAgger (hard)':<24} {'total (s)':>9} {'s per round':>12}  mean per round (0 = BC)")
     for relabeler in ("deterministic", "stochastic"):
         kwargs = {} if rounds is None else {"rounds": rounds}
-        dag, dag_s = timed(dagger_recipe, "hard", relabeler=relabeler, **kwargs)
-        bc_s = dag.bc_history.seconds if dag.bc_history else 0.0
-        per_round = (dag_s - bc_s) / len(dag.histories)
+        dag, dag_s = timed(fb.dagger, start.policy, start.demos, relabeler, **kwargs)
         curve = " -> ".join(f"{m:.0f}" for m in dag.means)
-        print(f"{relabeler:<24} {dag_s:9.1f} {per_round:12.1f}  {curve}")
+        print(f"{relabeler:<24} {dag_s:9.1f} {dag_s / len(dag.histories):12.1f}  {curve}")
 
 
 if __name__ == "__main__":
