@@ -101,5 +101,6 @@ def yours_or_reference(
         print(f"Using your {label}: its check says correct.")
         return yours
     why = "it is not attempted yet" if result.status == "not_attempted" else "it is not correct yet"
-    print(f"Using the reference {label}: yours is not used, {why} (see its check).")
+    print(f"Using the reference {label}: yours is not used, {why} "
+          "(see its check; run this cell again once it says correct).")
     return reference
