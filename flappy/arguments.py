@@ -31,3 +31,10 @@ def positive_float(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value <= 0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return float(value)
+
+
+def instance(name: str, value: object) -> object:
+    """``value`` unless it is a class (``BCPolicy`` where ``BCPolicy()`` was meant): then a ValueError saying so."""
+    if isinstance(value, type):
+        raise ValueError(f"pass a {name} object, not the class: {value.__name__}() with parentheses")
+    return value

@@ -145,8 +145,7 @@ def _summarise(
 
 def check_policy(policy: object) -> Policy:
     """``policy`` if it can be queried with a batch of states, else a ValueError saying what to pass."""
-    if isinstance(policy, type):
-        raise ValueError(f"pass a policy object, not the class: {policy.__name__}() with parentheses")
+    arguments.instance("policy", policy)
     if isinstance(policy, Expert):
         raise ValueError("an Expert acts at every step, not in chunks: use fb.evaluate_expert(expert)")
     if not callable(policy):

@@ -75,8 +75,7 @@ def demo_tensors(demos: Demos) -> tuple[torch.Tensor, torch.Tensor]:
 
 def check_policy(policy: object, states: torch.Tensor, chunk: int) -> nn.Module:
     """``policy`` if it is a module with parameters that maps ``(B, 4)`` to ``(B, chunk)``; else a ValueError."""
-    if isinstance(policy, type):
-        raise ValueError(f"pass a policy object, not the class: {policy.__name__}() with parentheses")
+    arguments.instance("policy", policy)
     if not isinstance(policy, nn.Module):
         raise ValueError(f"policy must be a torch nn.Module, got {type(policy).__name__}")
     if not any(p.requires_grad for p in policy.parameters()):
