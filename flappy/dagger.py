@@ -1,8 +1,10 @@
 """DAgger: roll the policy out, ask the expert what it should have done, retrain.
 
-Introduced in notebook 06. BC learns only the states the expert visited; DAgger
+Introduced in notebook 07. BC learns only the states the expert visited; DAgger
 adds the states the *policy* visits, each labelled with the chunk the expert
-would fly from there, and retrains on everything collected so far.
+would fly from there, and retrains on everything collected so far. Every state
+of the dataset, the demonstrations' own included, carries the relabeller's
+label: one teacher for the whole dataset.
 
 DAgger fixes distribution shift, not multimodality. With the stochastic
 :class:`~flappy.expert.Expert` as relabeller, the states in front of a double
@@ -32,12 +34,11 @@ from flappy.train import History, LossFn, train
 RELABELERS = ("deterministic", "stochastic")
 ROLLOUT_SEED = 2000  # DAgger's own rollouts are seeded 2000, 2001, ...: never the evaluation's 1000 + i
 
-# On the course's task, from the BC recipe (seed 0), fine-tuning 5 epochs of batch 256 a round on the
-# aggregated data goes 435 -> 918 -> 588 -> 364 -> 1000 with the deterministic relabeller: not monotone,
-# since the aggregate keeps BC's bimodal demos, whose pull shrinks only as relabelled states pile up
-# (10 rollouts a round: up to 10,000 states against BC's 9,810 pairs). Tried on the same start: 10 epochs
-# a round (303 -> ... -> 762), retraining from scratch for 15 (322 -> ... -> 865), batch 64 (921 -> 999
-# -> 420 -> 1000); none is steadier, so the cheapest stays. The stochastic relabeller stays trapped.
+# Measured on the course's task from the BC recipe, training seeds 0-4 (`python -m flappy dagger --env hard
+# --relabeler deterministic --seeds 0-4`): relabelling every state, the demos' included, the deterministic
+# relabeller ends at 985-1000 on every seed and the stochastic one at 252 (the wall of pipe 0) on every seed.
+# Keeping the demos' own coin-flip labels instead (relabel_demos=False) leaves two teachers in one dataset:
+# the rounds swing and end anywhere from 263 to 943 (notebook 07 shows both).
 DAGGER_ROUNDS = 4
 DAGGER_ROLLOUT_EPISODES = 10
 DAGGER_EPOCHS = 5
@@ -176,6 +177,7 @@ def dagger(
     batch_size: int = DAGGER_BATCH_SIZE,
     lr: float = 1e-3,
     reinit: bool = False,
+    relabel_demos: bool = True,
     seed: int = 0,
     eval_episodes: int = 50,
     eval_seed: int = EVAL_SEED,
@@ -184,7 +186,8 @@ def dagger(
 ) -> DaggerResult:
     """DAgger from a trained policy: roll out, relabel, aggregate, retrain, ``rounds`` times.
 
-    Round 0 is ``policy`` as given, evaluated. Round ``k = 1 .. rounds``: run
+    Round 0 is ``policy`` as given, evaluated. With ``relabel_demos`` the
+    demos' states are first labelled by the relabeller. Round ``k = 1 .. rounds``: run
     the current policy for ``rollout_episodes`` episodes (seeded
     ``ROLLOUT_SEED + (k - 1) * rollout_episodes + i``), label every visited
     state with the relabeller's chunk (:func:`expert_chunks`), add them to the
@@ -201,6 +204,9 @@ def dagger(
         epochs, batch_size, lr: training of each round on the aggregated data.
         reinit: retrain from scratch each round; ``False`` fine-tunes the last
             round's policy.
+        relabel_demos: label the demos' states with the relabeller too, before
+            round 1, so that one teacher labels the whole dataset; ``False``
+            keeps the demonstrator's own labels beside the relabeller's (a control).
         seed: seeds each round's training (``seed + k``) and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after each round.
         progress: show training progress bars.
@@ -216,6 +222,8 @@ def dagger(
     rollout_episodes = arguments.positive_int("rollout_episodes", rollout_episodes)
     expert = make_relabeler(relabeler, difficulty, seed)
     policy = copy.deepcopy(policy)
+    if relabel_demos:
+        demos = expert_chunks(expert, demos.episodes)
     results, histories = [evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed)], []
     for k in range(1, rounds + 1):
         rollout_seed = ROLLOUT_SEED + (k - 1) * rollout_episodes

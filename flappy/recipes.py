@@ -138,6 +138,7 @@ def dagger_recipe(
     rollout_episodes: int = DAGGER_ROLLOUT_EPISODES,
     demo_episodes: int = DEMO_EPISODES,
     epochs: int = DAGGER_EPOCHS,
+    relabel_demos: bool = True,
     seed: int = 0,
     eval_episodes: int = EVAL_EPISODES,
     eval_seed: int = EVAL_SEED,
@@ -155,6 +156,8 @@ def dagger_recipe(
         rounds: relabelling rounds. rollout_episodes: policy episodes per round.
         demo_episodes: the BC start's expert episodes.
         epochs: fine-tuning epochs per round on the aggregated data.
+        relabel_demos: the relabeller labels the demos' states too (``False``: the demos keep the
+            demonstrator's labels, a control).
         seed: seeds the demos, the training and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after every round.
         make_policy, loss_fn: the BC start's policy class and the loss of every training.
@@ -166,5 +169,6 @@ def dagger_recipe(
                       make_policy=make_policy, loss_fn=loss_fn)
     return dagger(
         start.policy, start.demos, relabeler, rounds=rounds, rollout_episodes=rollout_episodes, epochs=epochs,
-        seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress, loss_fn=loss_fn,
+        relabel_demos=relabel_demos, seed=seed, eval_episodes=eval_episodes, eval_seed=eval_seed, progress=progress,
+        loss_fn=loss_fn,
     )
