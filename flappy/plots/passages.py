@@ -33,13 +33,16 @@ def double_gap_passages(episodes: list[Episode], crashes_only: bool = False) -> 
         the expert's commitment at the pipe), ``crashed`` (bool) and ``cause``
         (the episode's crash cause if it crashed at this pipe, else None),
         ``target (n,)`` the target it was steering to at each step, px from the
-        wall's centre (:func:`played_targets`; None for an episode without chunks)
+        wall's centre (a policy's: :func:`played_targets`; the expert's: its own
+        executed targets)
         and ``first`` (this is pipe 0, which no single pipe precedes).
     """
     passages = []
     for episode in episodes:
         x = episode.world_x()  # (T + 1,)
         played = played_targets(episode)
+        if played is None and len(episode.actions):  # the expert: the target it executed at each step
+            played = np.r_[episode.actions, episode.actions[-1:]] * ph.SCREEN_HEIGHT
         at_end = np.array([episode.length])
         hit = int(ph.overlapping_pipe_index(at_end)[0])  # the pipe it crashed into, or -1
         end = hit if hit >= 0 else int(ph.next_pipe_index(at_end)[0])  # else the pipe ahead when it ended

@@ -14,6 +14,7 @@ from flappy import physics as ph
 from flappy.data import Demos, commit_mask
 from flappy.evaluate import EvalResult, Policy, predict
 from flappy.plots.base import (
+    ALT_COLOR,
     BC_COLOR,
     CAUSE_WORDS,
     HALF,
@@ -60,50 +61,73 @@ def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend
     return ax
 
 
-def _hero_title(ends: np.ndarray) -> str:
-    """The takeaway from where BC's crash passages end (px from the wall): the wall, or which side."""
-    if len(ends) == 0:
-        return "BC crashes at no double pipe"
+def _hero_title(crashed: list[dict], passages: list[dict]) -> str:
+    """The takeaway from where BC's double-pipe passages end: the wall, or which side, and how often."""
+    if not passages:
+        return "BC meets no double pipe"
+    if not crashed:
+        return f"BC clears all {len(passages)} of its double-pipe passages"
+    ends = np.array([p["y"][-1] for p in crashed])
     places = shares(gap_place(ends, -HALF, HALF))
     if places["between"] >= 0.5:
-        return f"BC flies into the wall between the two gaps ({places['between']:.0%} of its crashes here)"
+        return (f"BC aims at the wall: {len(crashed)} of its {len(passages)} double-pipe passages end in it"
+                if places["between"] == 1.0 else
+                f"BC aims at the wall: {places['between']:.0%} of its {len(crashed)} crashes at a double pipe")
     below, above = np.mean(ends > HALF), np.mean(ends < -HALF)
     side = "below the lower gap" if below >= above else "above the upper gap"
-    return f"BC aims at neither gap: {max(below, above):.0%} of its crashes here are {side}"
+    return f"BC misses both gaps: {max(below, above):.0%} of its double-pipe crashes are {side}"
 
 
 def plot_bc_hits_the_wall(
     expert_episodes: list[Episode], bc_episodes: list[Episode], ax: Axes | None = None
 ) -> Axes:
-    """The hero figure: the expert's two branches, and BC flying between them to a crash.
+    """The hero figure: the expert's two branches, and every BC passage of a double pipe, cleared or crashed.
 
-    Introduced in notebook 05. BC's curves are its evaluation episodes at the pipe
-    where each one crashed (an x). The dashed black curve is what MSE learned:
-    BC's own targets along those flights (:func:`played_targets`), averaged; the
-    bird follows them with the PD controller's lag. Where most crashes are,
-    the title says (:func:`flappy.plots.base.gap_place`).
+    Introduced in notebook 06. Every double pipe is drawn at the same place.
+    Blue and orange: the expert's demos, split by the gap it chose. Vermillion:
+    BC's evaluation flights past every double pipe they reached; bold ending in
+    an x where the episode crashed there; thin purple where it flew through. Two means, each
+    labelled with whose it is: the *data's* (the expert's targets at each x,
+    averaged over both branches: what MSE is asked to fit) and *BC's* (the
+    targets BC steered to along its crash flights, :func:`played_targets`).
+    The title says where the crashes end (:func:`flappy.plots.base.gap_place`).
 
     Args:
         expert_episodes: hard-mode expert episodes (the demos BC learned from).
         bc_episodes: hard-mode episodes from ``evaluate(policy, "hard", record=True)`` (with their chunks).
     """
-    crashes = double_gap_passages(bc_episodes, crashes_only=True)
-    reach = max([140.0, *(np.max(np.abs(p["y"])) + 20 for p in crashes)])
-    ax = plot_expert_branches(expert_episodes, ax, legend=False, extent=min(reach, 215.0))
-    first = sum(p["first"] for p in crashes)
-    label = f"BC: {len(crashes)} of {len(bc_episodes)} episodes crash here"
-    if first:
-        label += f"\n({first} at pipe 0: no single pipe before it)"
-    ax.plot(*joined([p["x"] for p in crashes], [p["y"] for p in crashes]), color=BC_COLOR, lw=2, alpha=0.6,
-            zorder=3, label=label)
-    ends = np.array([(p["x"][-1], p["y"][-1]) for p in crashes]).reshape(-1, 2)
-    ax.plot(*ends.T, "x", color=BC_COLOR, ms=9, mew=2.5, zorder=4)
-    aimed = [p for p in crashes if p["target"] is not None]
+    passages = double_gap_passages(bc_episodes)
+    crashed = [p for p in passages if p["crashed"]]
+    cleared = [p for p in passages if not p["crashed"]]
+    reach = max([140.0, *(np.max(np.abs(p["y"])) + 20 for p in passages)])
+    ax = new_axes(ax, FIGSIZE)
+    double_pipe_stage(ax, min(reach, 215.0))
+    ax.set_aspect("auto")  # the stage fills the canvas; heights and x are both px, read off the axes
+    name_the_stage(ax)
+    ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
+    demos = [p for p in double_gap_passages(expert_episodes) if p["choice"] >= 0]
+    for choice, color, name in ((0, UPPER_COLOR, "upper"), (1, LOWER_COLOR, "lower")):
+        mine = [p for p in demos if p["choice"] == choice]
+        if mine:
+            ax.plot(*joined([p["x"] for p in mine], [p["y"] for p in mine]), color=color, lw=2, alpha=0.5,
+                    label=f"expert: {name} gap ({len(mine)})")
+    if cleared:
+        ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=1.2,
+                alpha=0.35, zorder=3, label=f"BC: flew through ({len(cleared)})")
+    if crashed:
+        ax.plot(*joined([p["x"] for p in crashed], [p["y"] for p in crashed]), color=BC_COLOR, lw=2, alpha=0.7,
+                zorder=3, label=f"BC: crashed ({len(crashed)})")
+        ends = np.array([(p["x"][-1], p["y"][-1]) for p in crashed])
+        ax.plot(*ends.T, "x", color=BC_COLOR, ms=9, mew=2.5, zorder=4)
+    labelled = [p for p in demos if p["target"] is not None]
+    if labelled:
+        grid, mean = mean_branch([p["x"] for p in labelled], [p["target"] for p in labelled])
+        ax.plot(grid, mean, ":", color="black", lw=3.5, zorder=5, label="data: the expert's mean target")
+    aimed = [p for p in crashed if p["target"] is not None]
     if aimed:
         grid, mean = mean_branch([p["x"] for p in aimed], [p["target"] for p in aimed])
-        ax.plot(grid, mean, "--", color="black", lw=3, zorder=5,
-                label="BC's own targets (mean): what MSE\nlearned; the bird lags behind them")
-    ax.set_title(wrap(_hero_title(ends[:, 1]), 55))
+        ax.plot(grid, mean, "--", color="black", lw=3, zorder=5, label="BC: its mean target, crash flights")
+    ax.set_title(wrap(_hero_title(crashed, passages), 70))
     legend_outside(ax)
     return ax
 
