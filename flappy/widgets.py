@@ -35,7 +35,7 @@ from PIL import Image
 from flappy import physics as ph
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS
 from flappy.env import MAX_STEPS
-from flappy.evaluate import EVAL_SEED, Policy, evaluate, predict
+from flappy.evaluate import EVAL_SEED, Policy, evaluate
 from flappy.plots.base import MODES, SLIDE_DPI, SLIDE_STYLE
 from flappy.plots.chunking import busiest_window, plot_receding_horizon
 from flappy.plots.controller import plot_pd_response
@@ -116,34 +116,32 @@ def default_policy(difficulty: str = "easy") -> Policy:
 def simulate_chunking(
     policy: Policy,
     difficulty: str = "easy",
-    chunk: int = ACTION_CHUNK,
     execute: int = EXECUTE_STEPS,
     steps: int = MAX_STEPS,
     seed: int = EVAL_SEED,
 ) -> Episode:
-    """Fly one episode (at most ``steps`` steps) predicting ``chunk`` targets and executing ``execute``.
+    """Fly one episode (at most ``steps`` steps) executing ``execute`` of each predicted chunk.
 
-    Introduced in notebook 03. A policy trained on 20-step chunks is asked for
-    all 20 and only the first ``chunk`` are kept, so any ``1 <= execute <= chunk <= 20``
-    can be tried without retraining. With the defaults it is the episode of
-    ``evaluate(policy, difficulty, episodes=1, record=True).episodes[0]``.
+    Introduced in notebook 03. The policy predicts its whole chunk (20 targets)
+    at every query; only how many of them are played before the next query
+    changes, so any ``1 <= execute <= 20`` can be tried without retraining.
+    (Predicting fewer targets is a different network, trained on shorter
+    chunks: notebook 03's table ``chunk`` measures that.) With the defaults it
+    is the episode of ``evaluate(policy, difficulty, episodes=1, record=True).episodes[0]``.
 
     Returns:
-        the recorded :class:`~flappy.rollout.Episode`, with ``chunk_steps`` and ``(Q, chunk)`` chunks.
+        the recorded :class:`~flappy.rollout.Episode`, with ``chunk_steps`` and ``(Q, 20)`` chunks.
     """
-    if not 1 <= execute <= chunk <= ACTION_CHUNK:
-        raise ValueError(f"need 1 <= execute <= chunk <= {ACTION_CHUNK}, got {execute=}, {chunk=}")
-    first = lambda states: predict(policy, states)[:, :chunk]  # noqa: E731  (the first `chunk` of 20)
-    result = evaluate(first, difficulty, 1, seed, chunk=chunk, execute=execute, record=True, max_steps=steps)
+    result = evaluate(policy, difficulty, 1, seed, execute=execute, record=True, max_steps=steps)
     return result.episodes[0]
 
 
 def chunking_widget(
     policy: Policy | None = None, difficulty: str = "easy", steps: int = MAX_STEPS, seed: int = EVAL_SEED
 ) -> W.VBox:
-    """Change how many targets a policy predicts and how many it executes, and fly again.
+    """Change how many of the 20 predicted targets a policy executes before it re-plans, and fly again.
 
-    Introduced in notebook 03. Opens on predict 20, execute 10, on exactly the
+    Introduced in notebook 03. Opens on execute 10 of 20, on exactly the
     picture of ``plot_receding_horizon(evaluate(policy, difficulty, episodes=1,
     record=True).episodes[0])``: the same episode, the same :func:`busiest_window`.
     Every change re-flies the same seeded episode up to the end of that window
@@ -155,30 +153,21 @@ def chunking_widget(
         difficulty: where to fly. steps: the longest flight, whose busiest stretch is shown. seed: the episode's seed.
 
     Returns:
-        a VBox: the picture above sliders ``predicted`` and ``executed`` and a note (when a
-        slider had to follow the other); its ``window`` is the ``(start, stop)`` steps shown.
+        a VBox: the picture above the slider ``executed``; its ``window`` is the ``(start, stop)`` steps shown.
     """
     policy = default_policy(difficulty) if policy is None else policy
     window = busiest_window(simulate_chunking(policy, difficulty, steps=steps, seed=seed))
     canvas = _Canvas((11.0, 4.6), (0.08, 0.11, 0.72, 0.86))
-    chunk = W.IntSlider(value=ACTION_CHUNK, min=1, max=ACTION_CHUNK, description="predicted", **_wide())
     execute = W.IntSlider(value=EXECUTE_STEPS, min=1, max=ACTION_CHUNK, description="executed", **_wide())
-    note = W.HTML(_NOTE.format(""))
 
     def redraw(_: object = None) -> None:
-        if execute.value > chunk.value:
-            note.value = _NOTE.format(f"executed was {execute.value}: it cannot exceed predicted, so it is now "
-                                      f"{chunk.value}")
-            execute.value = chunk.value  # which calls redraw again
-            return
-        episode = simulate_chunking(policy, difficulty, chunk.value, execute.value, window[1], seed)
+        episode = simulate_chunking(policy, difficulty, execute.value, window[1], seed)
         shown = window if episode.length >= window[1] else (max(0, episode.length - 90), episode.length)
         canvas.draw(lambda ax: plot_receding_horizon(episode, *shown, ax=ax))
 
-    chunk.observe(redraw, names="value")
     execute.observe(redraw, names="value")
     redraw()
-    box = W.VBox([canvas.image, W.HBox([chunk, execute], layout=_ROW), note])
+    box = W.VBox([canvas.image, W.HBox([execute], layout=_ROW)])
     box.window = window  # the (start, stop) steps shown: busiest_window of the static twin's episode
     return box
 

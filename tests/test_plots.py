@@ -124,14 +124,14 @@ def test_pd_controller_widget_opens_on_a_picture_and_redraws():
     assert plt.get_fignums() == [], "widgets draw off-screen, not through pyplot"
 
 
-def test_chunking_widget_reflies_when_the_chunk_changes(hard):
+def test_chunking_widget_reflies_when_executed_changes(hard):
     policy = hard[1]
     box = widgets.chunking_widget(policy, steps=200)
-    predicted, executed = _find(box, W.IntSlider, "predicted"), _find(box, W.IntSlider, "executed")
-    assert (predicted.value, executed.value) == (fb.ACTION_CHUNK, fb.EXECUTE_STEPS)
+    executed = _find(box, W.IntSlider, "executed")
+    assert executed.value == fb.EXECUTE_STEPS and executed.max == fb.ACTION_CHUNK
     _changes_picture(box, executed, 3)
-    _changes_picture(box, predicted, 2)
-    assert executed.value == 2, "executing more than was predicted is impossible, so it is clipped"
+    with pytest.raises(LookupError):
+        _find(box, W.IntSlider, "predicted")  # predicting fewer is another network: a table, not a slider
 
 
 def test_chunking_widget_opens_on_its_static_twins_window(hard):
@@ -141,18 +141,12 @@ def test_chunking_widget_opens_on_its_static_twins_window(hard):
     assert widgets.chunking_widget(policy, "easy").window == chunking.busiest_window(flight)
 
 
-def test_chunking_widget_says_when_it_clips_executed(hard):
-    box = widgets.chunking_widget(hard[1], steps=150)
-    _find(box, W.IntSlider, "predicted").value = 5
-    assert "cannot exceed predicted, so it is now 5" in box.children[-1].value
-
-
-def test_simulate_chunking_records_the_shorter_chunks(hard):
-    episode = widgets.simulate_chunking(hard[1], "easy", chunk=5, execute=2, steps=40)
-    assert episode.chunks.shape == (20, 5)
+def test_simulate_chunking_records_every_query_of_the_whole_chunk(hard):
+    episode = widgets.simulate_chunking(hard[1], "easy", execute=2, steps=40)
+    assert episode.chunks.shape == (20, fb.ACTION_CHUNK)
     assert list(episode.chunk_steps[:3]) == [0, 2, 4]
     with pytest.raises(ValueError, match="execute"):
-        widgets.simulate_chunking(hard[1], chunk=5, execute=6)
+        widgets.simulate_chunking(hard[1], execute=21)
 
 
 def test_bimodal_mse_widget_redraws_for_every_slider():
@@ -274,7 +268,7 @@ def test_pd_response_names_its_settling_line_and_the_distance_in_pipe_scroll():
 
 
 def test_receding_horizon_legend_explains_colours_and_thins_dense_plans(hard):
-    dense = widgets.simulate_chunking(hard[1], "easy", chunk=20, execute=1, steps=120)
+    dense = widgets.simulate_chunking(hard[1], "easy", execute=1, steps=120)
     ax = chunking.plot_receding_horizon(dense, 0, 100)
     legend = ax.get_legend()
     texts = [t.get_text() for t in legend.get_texts()]
