@@ -11,7 +11,7 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook, new_outp
 
 from flappy.exercises.leaks import find_leaks
 from flappy.exercises.notebooks import dumps, notebook_number
-from flappy.exercises.strip import LECTURER_TAG, lecturer_only, make_student_copy, process
+from flappy.exercises.strip import HARNESS_TAG, LECTURER_TAG, lecturer_only, make_student_copy, process
 from flappy.exercises.sync import check_student_copies, write_student_copies
 
 
@@ -65,10 +65,13 @@ LECTURER_CELLS = [
     new_code_cell("answer_key = 42", metadata={"tags": ["nbval-ignore-output", LECTURER_TAG]}),
     new_markdown_cell("**Presenter.** Equivalent answers: `((p - a) ** 2).mean()`."),
     new_markdown_cell("  Presenter: drag the slider to 0.1."),
+    new_code_cell('print("hard: mean <= 500", mean <= 500)',
+                  metadata={"tags": [HARNESS_TAG], "slideshow": {"slide_type": "skip"}}),
 ]
 
 
-@pytest.mark.parametrize("cell", LECTURER_CELLS, ids=["notes", "tagged", "bold-presenter", "presenter-colon"])
+@pytest.mark.parametrize("cell", LECTURER_CELLS,
+                         ids=["notes", "tagged", "bold-presenter", "presenter-colon", "harness"])
 def test_lecturer_only_cells_are_left_out(cell):
     nb = lecture_notebook()
     nb.cells.insert(3, cell)

@@ -23,7 +23,10 @@ lecturer-only when any of these holds:
 - it is a speaker note: ``metadata.slideshow.slide_type == "notes"``;
 - it carries the tag ``lecturer`` (:data:`LECTURER_TAG`; in JupyterLab: the
   property inspector, "Cell Tags"), for anything else a student must not see;
-- it is a Markdown cell whose text begins with ``**Presenter`` or ``Presenter:``.
+- it is a Markdown cell whose text begins with ``**Presenter`` or ``Presenter:``;
+- it carries the tag ``harness`` (:data:`HARNESS_TAG`): a cell that exists only
+  so that nbval compares a conclusion (it prints ``True``/``False``), skipped on
+  the slides too; a student reads the numbers, not the test suite's checks.
 
 Outputs, execution counts, run timestamps and widget state are cleared;
 everything else (cell ids, tags, slideshow metadata) is kept. The same lecture
@@ -47,6 +50,7 @@ BEGIN_RE = re.compile(r"^(?P<indent>[ \t]*)### BEGIN SOLUTION(?P<rest>(?:[\s:-].
 END_RE = re.compile(r"^[ \t]*### END SOLUTION\s*$")
 MARKER_RE = re.compile(r"^[ \t]*### (BEGIN|END) SOLUTION")
 LECTURER_TAG = "lecturer"
+HARNESS_TAG = "harness"
 PRESENTER_PREFIXES = ("**Presenter", "Presenter:")
 
 
@@ -65,6 +69,8 @@ def lecturer_only(cell: NotebookNode) -> str | None:
         return "a speaker note (slide_type 'notes')"
     if LECTURER_TAG in metadata.get("tags", []):
         return f"tagged {LECTURER_TAG!r}"
+    if HARNESS_TAG in metadata.get("tags", []):
+        return f"a check for the test suite (tagged {HARNESS_TAG!r})"
     if cell.get("cell_type") == "markdown" and cell.get("source", "").lstrip().startswith(PRESENTER_PREFIXES):
         return "a Markdown presenter note"
     return None
