@@ -1,0 +1,228 @@
+"""The controls behind the series' claims, each over training seeds 0-4, in one committed file.
+
+Introduced in notebook 03. A claim such as "more data would not change it" or
+"executing fewer targets helps" is an experiment: the same recipe with one
+thing changed, trained on every seed of :data:`SEEDS` and evaluated with the
+protocol (50 episodes from seed 1000). Computing them all takes minutes, so
+``python -m flappy.controls`` (``make controls``) writes them once into
+``measurements/controls.json``, the notebooks read that file
+(:func:`load`, :func:`table`), and ``python -m flappy.controls --check``
+retrains the cheapest control on seed 0 and fails if the file disagrees.
+
+| control | what changes | read in notebook |
+|---|---|---|
+| ``execute`` | executing 1, 5, 10 or 20 of the 20 predicted targets | 03 |
+| ``chunk`` | predicting k targets and executing k / 2 (k = 1: single-step BC) | 03 |
+| ``data`` | 5, 10 or 50 demo episodes, and the notes' recipe (5 episodes, 30 epochs of 64) | 06 |
+| ``unimodal`` | demos from the expert that always takes the upper gap | 06 |
+| ``flow_data`` | flow matching on 10 or 50 demo episodes | 07 |
+| ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from flappy import crashes
+from flappy.dagger import dagger
+from flappy.data import ACTION_CHUNK, demos_from_episodes, run_expert
+from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
+from flappy.expert import DeterministicExpert, Expert
+from flappy.losses import mse_loss
+from flappy.policies import BCPolicy
+from flappy.recipes import DEMO_EPISODES, EVAL_EPISODES, bc_recipe, flow_recipe
+from flappy.train import DEFAULT_BATCH_SIZE, DEFAULT_EPOCHS, train
+
+SEEDS = (0, 1, 2, 3, 4)
+MODES = ("easy", "hard")
+PATH = Path(__file__).resolve().parent.parent / "measurements" / "controls.json"
+
+
+def summary(result: EvalResult) -> dict:
+    """One evaluation as the file keeps it: mean, std, crash causes and where the crashes were."""
+    where = crashes.crash_table(result.episodes) if result.episodes is not None else {}
+    offsets = crashes.offset_at_commit(result.episodes) if result.episodes is not None else np.zeros(0)
+    return {
+        "mean": round(result.mean, 2),
+        "std": round(result.std, 2),
+        "crashes": result.crashes,
+        "crash_causes": dict(result.crash_causes),
+        "where": where,
+        "offset_at_pipe0": round(float(offsets.mean()), 1) if len(offsets) else None,
+    }
+
+
+def bc(difficulty: str, seed: int, episodes: int = DEMO_EPISODES, epochs: int = DEFAULT_EPOCHS,
+       batch_size: int = DEFAULT_BATCH_SIZE, chunk: int = ACTION_CHUNK, expert: Expert | None = None) -> BCPolicy:
+    """BC with MSE as the recipe trains it, with one thing changed: a trained ``BCPolicy``."""
+    expert = Expert(difficulty, seed=seed) if expert is None else expert
+    demos = demos_from_episodes(run_expert(expert, episodes, seed), difficulty, chunk=chunk)
+    policy = BCPolicy(action_dim=chunk)
+    train(policy, mse_loss, demos, epochs=epochs, batch_size=batch_size, seed=seed, progress=False)
+    return policy
+
+
+def scored(policy, difficulty: str, chunk: int = ACTION_CHUNK, execute: int | None = None) -> dict:
+    execute = max(chunk // 2, 1) if execute is None else execute
+    return summary(evaluate(policy, difficulty, episodes=EVAL_EPISODES, seed=EVAL_SEED, chunk=chunk,
+                            execute=execute, record=True))
+
+
+def execute_control(seed: int) -> dict:
+    rows = {}
+    for mode in MODES:
+        policy = bc(mode, seed)
+        for k in (1, 5, 10, 20):
+            rows[f"{mode}, execute {k} of 20"] = scored(policy, mode, execute=k)
+    return rows
+
+
+def chunk_control(seed: int) -> dict:
+    rows = {}
+    for mode in MODES:
+        for k in (1, 4, 10, 20, 40):
+            rows[f"{mode}, predict {k}, execute {max(k // 2, 1)}"] = scored(bc(mode, seed, chunk=k), mode, chunk=k)
+    return rows
+
+
+DATA_RECIPES = {  # label: (demo episodes, epochs, batch size)
+    "5 episodes": (5, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
+    "10 episodes (the recipe)": (DEMO_EPISODES, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
+    "50 episodes": (50, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
+    "the notes' recipe (5 episodes, 30 epochs of 64)": (5, 30, 64),
+}
+
+
+def data_control(seed: int) -> dict:
+    rows = {}
+    for mode in MODES:
+        for label, (episodes, epochs, batch_size) in DATA_RECIPES.items():
+            policy = bc(mode, seed, episodes=episodes, epochs=epochs, batch_size=batch_size)
+            rows[f"{mode}, {label}"] = scored(policy, mode)
+    return rows
+
+
+def unimodal_control(seed: int) -> dict:
+    policy = bc("hard", seed, expert=DeterministicExpert("hard"))
+    return {"hard, demos of the expert that always takes the upper gap": scored(policy, "hard")}
+
+
+def flow_data_control(seed: int) -> dict:
+    rows = {}
+    for episodes in (10, 50):
+        run = flow_recipe("hard", demo_episodes=episodes, seed=seed, record=True)
+        rows[f"hard, flow matching on {episodes} episodes"] = summary(run.result)
+    return rows
+
+
+def dagger_control(seed: int) -> dict:
+    start = bc_recipe("hard", seed=seed, eval_episodes=None)
+    rows = {}
+    for label, relabeler, relabel_demos in [
+        ("deterministic relabeller", "deterministic", True),
+        ("stochastic relabeller", "stochastic", True),
+        ("deterministic, the demos' own labels kept", "deterministic", False),
+    ]:
+        run = dagger(start.policy, start.demos, relabeler, relabel_demos=relabel_demos, seed=seed)
+        final = evaluate(run.policy, "hard", episodes=EVAL_EPISODES, seed=EVAL_SEED, record=True)
+        rows[f"hard, DAgger, {label}"] = {**summary(final), "round_means": [round(m, 2) for m in run.means]}
+    return rows
+
+
+CONTROLS: dict[str, Callable[[int], dict]] = {
+    "execute": execute_control,
+    "chunk": chunk_control,
+    "data": data_control,
+    "unimodal": unimodal_control,
+    "flow_data": flow_data_control,
+    "dagger": dagger_control,
+}
+
+
+def measure(name: str, seeds: tuple[int, ...] = SEEDS) -> dict:
+    """Run control ``name`` on every seed: ``{row: [summary of seed 0, of seed 1, ...]}``."""
+    per_seed = [CONTROLS[name](seed) for seed in seeds]
+    return {row: [runs[row] for runs in per_seed] for row in per_seed[0]}
+
+
+@functools.cache
+def load(path: Path = PATH) -> dict:
+    """The committed measurements: ``{"seeds": [...], "controls": {name: {row: [per-seed summaries]}}}``."""
+    return json.loads(Path(path).read_text(encoding="utf-8"))
+
+
+def rows(name: str) -> dict[str, list[dict]]:
+    """Control ``name``'s rows, each a list of per-seed summaries (seeds as in :data:`SEEDS`)."""
+    return load()["controls"][name]
+
+
+def spread(runs: list[dict], key: str = "mean") -> tuple[float, float]:
+    """Mean and (population) std over seeds of one value of the per-seed summaries."""
+    values = np.array([run[key] for run in runs], dtype=np.float64)
+    return float(values.mean()), float(values.std())
+
+
+def where_share(runs: list[dict], where: str) -> tuple[int, int]:
+    """How many of the crashes over all seeds were at ``where`` (a key of :func:`crashes.crash_table`
+    or a prefix such as ``"pipe 0"``), and the crashes in all."""
+    total = sum(run["crashes"] for run in runs)
+    hits = sum(n for run in runs for key, n in run["where"].items() if key.startswith(where))
+    return hits, total
+
+
+def table(name: str, columns: tuple[str, ...] = ("wall",)) -> str:
+    """Control ``name`` as a small text table: per row the mean over seeds ± their std, each seed's
+    mean, and the crashes over all seeds (in the wall, into a pipe above or below, ...)."""
+    lines = []
+    for row, runs in rows(name).items():
+        mean, std = spread(runs)
+        seeds = " ".join(f"{run['mean']:4.0f}" for run in runs)
+        total = sum(run["crashes"] for run in runs)
+        wall = sum(run["crash_causes"]["between_gaps"] for run in runs)
+        lines.append(f"{row:<58} {mean:4.0f} ± {std:3.0f}   [{seeds}]   crashes {total:3d}, wall {wall:3d}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m flappy.controls", description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", metavar="NAME",
+                        help=f"controls to recompute (default all): {', '.join(CONTROLS)}")
+    parser.add_argument("--check", action="store_true",
+                        help="retrain the 'execute' control on seed 0 and fail if the committed file disagrees")
+    args = parser.parse_args(argv)
+    unknown = [name for name in args.names if name not in CONTROLS]
+    if unknown:
+        parser.error(f"unknown control {unknown[0]!r}; choose from {', '.join(CONTROLS)}")
+    if args.check:
+        fresh = measure("execute", seeds=(0,))
+        stored = {row: runs[:1] for row, runs in rows("execute").items()}
+        if fresh != stored:
+            bad = [row for row in fresh if fresh[row] != stored.get(row)]
+            print(f"{PATH} is stale: 'execute' on seed 0 differs at {bad}; run `make controls`", file=sys.stderr)
+            return 1
+        print(f"{PATH.name}: 'execute' on seed 0 matches the committed file")
+        return 0
+    data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {"controls": {}}
+    data.update(seeds=list(SEEDS), eval={"episodes": EVAL_EPISODES, "seed": EVAL_SEED},
+                command="python -m flappy.controls")
+    for name in args.names or CONTROLS:
+        start = time.perf_counter()
+        data["controls"][name] = measure(name)
+        print(f"{name}: {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+        PATH.parent.mkdir(parents=True, exist_ok=True)
+        tmp = PATH.with_suffix(".tmp")
+        tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
+        tmp.replace(PATH)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
