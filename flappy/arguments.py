@@ -6,8 +6,10 @@ edge, with these, so that a slip gets the same clear error wherever it is made.
 
 from __future__ import annotations
 
+import argparse
 import math
 from numbers import Integral, Real
+from pathlib import Path
 
 MAX_SEED = 2**32 - 1  # numpy and torch both accept seeds in [0, 2**32)
 
@@ -38,3 +40,10 @@ def instance(name: str, value: object) -> object:
     if isinstance(value, type):
         raise ValueError(f"pass a {name} object, not the class: {value.__name__}() with parentheses")
     return value
+
+
+def path_type(text: str) -> Path:
+    """argparse type of a path: an empty one (``--dst ''``, which would mean the current folder) is refused."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError("must name a path, got an empty one ''")
+    return Path(text)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import shutil
 import subprocess
 import sys
@@ -107,16 +106,21 @@ def test_a_filled_in_copy_and_a_duplicate_survive_regeneration(folders, capsys):
     assert len(check_student_copies(src, dst, strict=True).problems) == 3
 
 
-def test_an_edited_copy_of_a_changed_lecture_is_kept_and_reported_stale(folders, capsys):
+def test_a_filled_in_copy_is_never_stale_even_when_its_lecture_changes(folders, capsys):
+    """The sync rule: only a copy as the tool wrote it can be stale; a student's work is kept and passes."""
     src, dst = folders
     write_student_copies(src, dst)
     fill_in(dst / "03_tiny.ipynb")
     mine = (dst / "03_tiny.ipynb").read_bytes()
     change_lecture(src)
-    assert main(["--src", str(src), "--dst", str(dst)]) == 1
-    captured = capsys.readouterr()
+    assert main(["--src", str(src), "--dst", str(dst)]) == 0
+    out = capsys.readouterr().out
     assert (dst / "03_tiny.ipynb").read_bytes() == mine
-    assert "03_tiny.ipynb: stale" in captured.err and "--force" in captured.err and BACKUP_FOLDER in captured.err
+    assert "kept" in out and "--force" in out and BACKUP_FOLDER in out
+    assert main(["--check", "--src", str(src), "--dst", str(dst)]) == 0
+    out = capsys.readouterr().out
+    assert "03_tiny.ipynb changed since" in out and "a student's work" in out
+    assert main(["--check", "--strict", "--src", str(src), "--dst", str(dst)]) == 1
 
 
 def test_force_keeps_a_backup_first(folders, capsys):
@@ -192,8 +196,10 @@ def test_a_new_generator_makes_every_copy_stale(folders, monkeypatch):
 
 def test_empty_and_missing_source_folders(tmp_path, capsys):
     (tmp_path / "notebooks").mkdir()
-    assert check_student_copies(tmp_path / "notebooks").problems == []
-    assert main(["--check", "--src", str(tmp_path / "notebooks")]) == 0
+    with pytest.raises(FileNotFoundError, match="no lecture notebooks"):
+        check_student_copies(tmp_path / "notebooks")
+    assert main(["--check", "--src", str(tmp_path / "notebooks")]) == 2
+    assert "no lecture notebooks (NN_topic.ipynb) in" in capsys.readouterr().err
     assert main(["--check", "--src", str(tmp_path / "nowhere")]) == 2
     assert "no lecture notebook folder" in capsys.readouterr().err
 
@@ -239,15 +245,9 @@ def test_make_targets_never_force():
 
 
 def test_the_repository_copies_are_in_sync():
-    """Stale copies fail everywhere. Edited ones fail only in CI or when notebooks/exercises/ is as committed."""
-    exercises = REPO / "notebooks" / "exercises"
-    strict = bool(os.environ.get("CI"))
-    if not strict and shutil.which("git") and (REPO / ".git").exists():
-        status = subprocess.run(
-            ["git", "status", "--porcelain", "--", str(exercises)], cwd=REPO, capture_output=True, text=True
-        )
-        strict = status.returncode == 0 and status.stdout.strip() == ""  # nothing of a student's there
-    checked = check_student_copies(REPO / "notebooks", strict=strict)
+    """Stale copies, missing ones, broken ones and leaks fail everywhere (in CI too); a filled-in copy never does.
+
+    A copy a student filled in, committed or not, is their work: it is listed and left alone.
+    """
+    checked = check_student_copies(REPO / "notebooks")
     assert checked.problems == [], "\n".join(checked.problems)
-    if checked.students:
-        pytest.skip("left alone, a student's work in notebooks/exercises/: " + "; ".join(checked.students))

@@ -25,6 +25,8 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+from flappy import files
+
 MANIFEST_NAME = ".generated.json"
 MANIFEST_FORMAT = 1
 BACKUP_FOLDER = ".backup"
@@ -53,28 +55,28 @@ def read_manifest(dst_dir: Path) -> dict[str, Generated]:
         if data.get("format") != MANIFEST_FORMAT:
             raise ValueError(f"format {data.get('format')!r}, this tool reads {MANIFEST_FORMAT}")
         return {name: Generated(entry["source_sha256"], entry["copy_sha256"]) for name, entry in data["copies"].items()}
-    except (ValueError, KeyError, TypeError, AttributeError) as err:
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
         raise ValueError(
             f"{path.as_posix()} cannot be read ({err}); restore it from git, or delete it and run "
             "`python -m flappy.exercises --force`"
         ) from None
 
 
-def manifest_text(entries: dict[str, Generated]) -> str:
+def manifest_text(entries: dict[str, Generated], about: str = _ABOUT) -> str:
     """The manifest as the tool writes it: sorted keys, one entry per copy, a final newline."""
     copies = {
         name: {"copy_sha256": entry.copy_sha256, "source_sha256": entry.source_sha256}
         for name, entry in sorted(entries.items())
     }
-    data = {"about": _ABOUT, "copies": copies, "format": MANIFEST_FORMAT}
+    data = {"about": about, "copies": copies, "format": MANIFEST_FORMAT}
     return json.dumps(data, indent=1, sort_keys=True, ensure_ascii=False) + "\n"
 
 
-def write_manifest(dst_dir: Path, entries: dict[str, Generated]) -> None:
-    """Write the manifest of ``dst_dir``, unless it already says exactly this."""
-    path, text = dst_dir / MANIFEST_NAME, manifest_text(entries)
-    if not path.exists() or path.read_text(encoding="utf-8") != text:
-        path.write_text(text, encoding="utf-8", newline="\n")
+def write_manifest(dst_dir: Path, entries: dict[str, Generated], about: str = _ABOUT) -> None:
+    """Write the manifest of ``dst_dir`` atomically, unless it already says exactly this."""
+    path, text = dst_dir / MANIFEST_NAME, manifest_text(entries, about)
+    if not path.is_file() or path.read_bytes() != text.encode("utf-8"):
+        files.write_text(path, text)
 
 
 def backup_hint(dst_dir: Path) -> str:
@@ -91,14 +93,24 @@ class Backups:
         self.folder: Path | None = None
 
     def save(self, path: Path) -> Path:
-        """Copy ``path`` into this run's backup folder; return the copy's path."""
-        if self.folder is None:
-            folder, n = self.root / self.stamp, 1
-            while folder.exists():
-                n += 1
-                folder = self.root / f"{self.stamp}-{n}"
-            folder.mkdir(parents=True)
-            self.folder = folder
-        backup = self.folder / path.name
-        backup.write_bytes(path.read_bytes())
+        """Copy ``path`` into this run's backup folder (atomically); return the copy's path.
+
+        Raises:
+            OSError: naming the backup folder, when it cannot be made or written (then nothing is replaced).
+        """
+        try:
+            if self.folder is None:
+                folder, n = self.root / self.stamp, 1
+                while folder.exists():
+                    n += 1
+                    folder = self.root / f"{self.stamp}-{n}"
+                folder.mkdir(parents=True)
+                self.folder = folder
+            backup = self.folder / path.name
+            files.write_bytes(backup, path.read_bytes())
+        except OSError as err:
+            raise OSError(
+                f"cannot save {path.as_posix()} into {self.root.as_posix()}/ before replacing it ({err.strerror}); "
+                f"nothing was replaced: make {self.root.as_posix()} a folder you can write, or move it away"
+            ) from None
         return backup

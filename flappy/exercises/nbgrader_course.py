@@ -21,27 +21,34 @@ lecture notebook without its lecturer-only cells and outputs, each cell carrying
 - every other cell, the check cells included, is *read-only* (``locked``); the
   check cells still give the student their immediate feedback.
 
-The same lecture notebooks always give byte-identical files.
+The same lecture notebooks always give byte-identical files. Regenerating
+replaces only what it last wrote and keeps a lecturer's edits
+(:func:`update_course`).
 """
 
 from __future__ import annotations
 
 import ast
+import contextlib
 import re
 from pathlib import Path
 
 from nbformat import NotebookNode
 from nbformat.v4 import new_code_cell
 
+from flappy.exercises.manifest import Backups, Generated, read_manifest, write_manifest
 from flappy.exercises.notebooks import (
     dumps,
     ensure_ids,
-    lecture_notebooks,
+    file_hash,
     notebook_number,
     read_notebook,
     require_dir,
+    require_lectures,
+    text_hash,
 )
 from flappy.exercises.strip import has_markers, strip_cell, without_lecturer_cells
+from flappy.exercises.sync import Written, discard, place, require_apart
 
 COURSE_ID = "flappy-bc"
 EXECUTE_TIMEOUT = 600  # seconds per cell; notebook 06 trains for about 30 s, its DAgger cell for about 50 s
@@ -56,6 +63,10 @@ POINTS = {
 }
 DEFAULT_POINTS = 1  # a checker the table does not list yet
 MANUAL_POINTS = 2  # each manually graded answer: a Markdown answer, or a code answer no checker reads
+COURSE_ABOUT = (
+    "Written by `python -m flappy.exercises --nbgrader DIR`: the SHA-256 of each course file as last written. "
+    "A file whose hash differs was edited by hand and is only replaced with --force, after a backup into .backup/."
+)
 CHECK_CALL_RE = re.compile(r"^(?:\w+\.)*checks\.(?P<name>check_\w+)$")
 
 
@@ -200,27 +211,53 @@ if importlib.util.find_spec("flappy") is None:
 '''
 
 
-def write_course(src_dir: Path | str, course_dir: Path | str) -> list[Path]:
-    """Write ``nbgrader_config.py`` and ``source/`` of the course into ``course_dir``.
+def update_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = False) -> Written:
+    """Write ``nbgrader_config.py`` and ``source/`` of the course into ``course_dir``, keeping a lecturer's edits.
 
-    Only files whose content changes are rewritten; nothing else in
-    ``course_dir`` (release, submitted, autograded, the gradebook) is touched.
+    The student copies' rule: ``course_dir/.generated.json`` records the hash of
+    every file as last written; a file still as written is replaced when its
+    lecture changes (atomically, re-checked right before the replace), one edited
+    by hand is kept (with ``force``: saved into ``course_dir/.backup/`` first), and
+    the assignment of a lecture notebook that is gone is removed on the same
+    terms. Nothing else in ``course_dir`` (release, submitted, autograded, the
+    gradebook) is touched.
 
     Returns:
-        the source notebooks, one per assignment, in name order.
+        what was written, kept, backed up and removed; ``sources``: the source
+        notebooks, one per assignment, in name order.
     """
     src_dir, course_dir = Path(src_dir), Path(course_dir)
     require_dir(src_dir)
-    written: list[tuple[Path, str]] = []
-    for path in lecture_notebooks(src_dir):
+    require_apart(src_dir, course_dir, "--nbgrader")
+    lectures = require_lectures(src_dir)
+    planned: dict[str, tuple[str, str]] = {}  # path in the course -> (text, hash of its lecture notebook)
+    for path in lectures:
         lecture = read_notebook(path)
         if not any(cell.cell_type in ("code", "markdown") and has_markers(cell) for cell in lecture.cells):
             continue
         text = dumps(course_notebook(lecture, notebook_number(path), path.name))
-        written.append((course_dir / "source" / path.stem / path.name, text))
-    written.append((course_dir / "nbgrader_config.py", config_text([p.parent.name for p, _ in written])))
-    for target, text in written:
+        planned[f"source/{path.stem}/{path.name}"] = (text, file_hash(path))
+    assignments = [name.split("/")[1] for name in planned]
+    planned["nbgrader_config.py"] = (config_text(assignments), "")
+    course_dir.mkdir(parents=True, exist_ok=True)
+    old = read_manifest(course_dir)
+    entries, done, backups = dict(old), Written(), Backups(course_dir)
+    for name, (text, source_hash) in planned.items():
+        target = course_dir / name
         target.parent.mkdir(parents=True, exist_ok=True)
-        if not target.exists() or target.read_text(encoding="utf-8") != text:
-            target.write_text(text, encoding="utf-8", newline="\n")
-    return [p for p, _ in written[:-1]]
+        if place(target, text, old.get(name), done, backups, force):
+            entries[name] = Generated(source_hash, text_hash(text))
+    for name in sorted(set(old) - set(planned)):  # the assignment of a lecture notebook that is gone
+        target = course_dir / name
+        if not target.exists() or discard(target, old[name], done, backups, force):
+            del entries[name]
+            with contextlib.suppress(OSError):
+                target.parent.rmdir()  # its folder, if nothing else is in it
+    write_manifest(course_dir, entries, COURSE_ABOUT)
+    done.sources = [course_dir / name for name in planned if name.startswith("source/")]
+    return done
+
+
+def write_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = False) -> list[Path]:
+    """:func:`update_course`, returning only the source notebooks, one per assignment, in name order."""
+    return update_course(src_dir, course_dir, force=force).sources

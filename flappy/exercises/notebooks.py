@@ -24,8 +24,8 @@ def notebook_number(path: Path | str) -> int:
 
 
 def lecture_notebooks(src_dir: Path | str) -> list[Path]:
-    """The ``NN_*.ipynb`` files directly inside ``src_dir``, sorted by name."""
-    return sorted(p for p in Path(src_dir).glob("*.ipynb") if LECTURE_RE.match(p.name))
+    """The ``NN_*.ipynb`` files directly inside ``src_dir``, sorted by name (a folder so named is no notebook)."""
+    return sorted(p for p in Path(src_dir).glob("*.ipynb") if LECTURE_RE.match(p.name) and not p.is_dir())
 
 
 def require_dir(src_dir: Path) -> None:
@@ -36,9 +36,29 @@ def require_dir(src_dir: Path) -> None:
         )
 
 
+def require_lectures(src_dir: Path) -> list[Path]:
+    """:func:`lecture_notebooks` of ``src_dir``, or a FileNotFoundError when it holds none."""
+    found = lecture_notebooks(src_dir)
+    if not found:
+        raise FileNotFoundError(
+            f"no lecture notebooks (NN_topic.ipynb) in {src_dir.as_posix()}: pass --src the folder that holds them"
+        )
+    return found
+
+
 def read_notebook(path: Path | str) -> NotebookNode:
-    """Read a v4 notebook exactly as stored: no conversion, and no ids drawn at random."""
-    return reads_notebook(Path(path).read_text(encoding="utf-8"), Path(path).as_posix())
+    """Read a v4 notebook exactly as stored: no conversion, and no ids drawn at random.
+
+    Raises:
+        ValueError: naming the notebook, when it is not UTF-8 or not a v4 notebook.
+        OSError: when it cannot be read at all (a folder, no permission).
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except UnicodeDecodeError as err:
+        raise ValueError(f"{Path(path).as_posix()} cannot be read as a notebook: it is not UTF-8 text ({err.reason} "
+                         f"at byte {err.start}); open it in Jupyter and save it again") from None
+    return reads_notebook(text, Path(path).as_posix())
 
 
 def reads_notebook(text: str, name: str = "notebook") -> NotebookNode:

@@ -17,10 +17,17 @@ A copy on disk is then one of:
 - *foreign*: a notebook the manifest does not list (``03_x-Copy1.ipynb``, a
   student's own): never touched, not even with ``force``.
 
-A generated copy whose lecture notebook is gone is removed. The check tells a
-stale copy (the manifest's hash differs from what the lecture gives today: the
-lecture changed and nobody regenerated) from an edited one (the file's hash
-differs from the manifest's: a student's work, a problem only when ``strict``).
+A generated copy whose lecture notebook is gone is removed. Every copy is
+written atomically (:mod:`flappy.files`), and the file is hashed again right
+before the replace: a save that lands in between is kept, never overwritten.
+The lecture folder itself is never written: a destination that is, or
+contains, the lecture folder is refused.
+
+The check's rule: a copy the tool wrote (its hash is the manifest's) whose
+lecture then changed is *stale*, a problem; a filled-in copy is a student's
+work and never stale, whatever the lecture did since (a problem only when
+``strict``). A listed copy that cannot be opened as a notebook (a write cut
+off half way, a damaged file) is always a problem.
 """
 
 from __future__ import annotations
@@ -28,14 +35,16 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from flappy import files
 from flappy.exercises.leaks import find_leaks
 from flappy.exercises.manifest import MANIFEST_NAME, Backups, Generated, backup_hint, read_manifest, write_manifest
 from flappy.exercises.notebooks import (
     STUDENT_FOLDER,
     file_hash,
-    lecture_notebooks,
+    read_notebook,
     reads_notebook,
     require_dir,
+    require_lectures,
     text_hash,
 )
 from flappy.exercises.strip import student_text
@@ -46,13 +55,17 @@ FORCE = "`python -m flappy.exercises --force`"
 
 @dataclass
 class Written:
-    """What :func:`write_student_copies` did, file by file."""
+    """What :func:`write_student_copies` (or the nbgrader course's writer) did, file by file."""
 
     written: list[Path] = field(default_factory=list)
     removed: list[Path] = field(default_factory=list)
     backups: list[tuple[Path, Path]] = field(default_factory=list)  # (the copy, where it was saved)
     kept: list[Path] = field(default_factory=list)  # edited copies, left as they are
     left_alone: list[Path] = field(default_factory=list)  # notebooks the tool did not generate
+    saved_meanwhile: list[Path] = field(default_factory=list)  # changed while the tool wrote: kept
+    unreadable: list[tuple[Path, str]] = field(default_factory=list)  # kept, but they cannot be opened
+    blocked: list[Path] = field(default_factory=list)  # a folder sits where a file should go
+    sources: list[Path] = field(default_factory=list)  # the nbgrader course: its source notebooks
 
 
 @dataclass
@@ -68,8 +81,33 @@ def student_dir(src_dir: Path | str, dst_dir: Path | str | None) -> Path:
     return Path(src_dir) / STUDENT_FOLDER if dst_dir is None else Path(dst_dir)
 
 
+def require_apart(src_dir: Path, dst_dir: Path, name: str = "--dst") -> None:
+    """A ValueError when ``dst_dir`` is the lecture folder, contains it, or lies inside it (but for SRC/exercises).
+
+    The lecture notebooks are the one thing the tool must never write: the
+    copies go to their own folder, by default ``SRC/exercises``.
+    """
+    src, dst = src_dir.resolve(), dst_dir.resolve()
+    default = (src / STUDENT_FOLDER).resolve()
+    if dst == src or src.is_relative_to(dst):
+        where = "is" if dst == src else "contains"
+        raise ValueError(f"{name} {dst_dir.as_posix()} {where} the lecture folder {src_dir.as_posix()}, which this "
+                         f"tool never writes; pass a folder of its own, for example {default.as_posix()}")
+    if dst.is_relative_to(src) and not dst.is_relative_to(default):
+        raise ValueError(f"{name} {dst_dir.as_posix()} lies inside the lecture folder {src_dir.as_posix()}; the "
+                         f"student copies go to {(src_dir / STUDENT_FOLDER).as_posix()} or a folder outside it")
+
+
+def _hash(target: Path) -> str | None:
+    """The file's hash; None when there is no file."""
+    return file_hash(target) if target.is_file() else None
+
+
 def _state(target: Path, expected_hash: str | None, entry: Generated | None) -> str:
-    """``missing``, ``current``, ``generated`` (as last written), ``edited`` (listed, changed) or ``foreign``."""
+    """``missing``, ``folder`` (one is in the way), ``current``, ``generated`` (as last written), ``edited`` or
+    ``foreign`` (not listed)."""
+    if target.is_dir():
+        return "folder"
     if not target.exists():
         return "missing"
     found = file_hash(target)
@@ -78,6 +116,69 @@ def _state(target: Path, expected_hash: str | None, entry: Generated | None) -> 
     if entry is not None and found == entry.copy_sha256:
         return "generated"
     return "edited" if entry is not None else "foreign"
+
+
+def unreadable(target: Path) -> str | None:
+    """Why ``target`` cannot be opened as a notebook, or None if it can."""
+    try:
+        read_notebook(target)
+    except (ValueError, OSError) as err:
+        return str(err)
+    return None
+
+
+def place(target: Path, text: str, entry: Generated | None, done: Written, backups: Backups, force: bool) -> bool:
+    """Write ``text`` to ``target`` unless that would lose someone's work; True if ``target`` now holds it.
+
+    What the tool last wrote (``entry``) is replaced; anything else is kept,
+    or with ``force`` saved by ``backups`` first. The file is hashed again
+    right before the atomic replace, so a save that lands meanwhile is kept.
+    """
+    expected = text_hash(text)
+    state = _state(target, expected, entry)
+    if state == "folder":
+        done.blocked.append(target)
+        return False
+    if state == "current":
+        return True
+    seen = _hash(target)
+    if state in ("edited", "foreign"):
+        if not force:
+            why = unreadable(target) if target.suffix == ".ipynb" and state == "edited" else None
+            if why is None:
+                done.kept.append(target)
+            else:
+                done.unreadable.append((target, why))
+            return False
+        done.backups.append((target, backups.save(target)))
+    if not files.write_text(target, text, unchanged=lambda: _hash(target) == seen):
+        done.saved_meanwhile.append(target)
+        return False
+    done.written.append(target)
+    return True
+
+
+def discard(target: Path, entry: Generated | None, done: Written, backups: Backups, force: bool) -> bool:
+    """Remove a file the tool wrote whose source is gone, keeping someone's work; True if it is gone."""
+    state = _state(target, None, entry)
+    if state == "foreign":
+        done.left_alone.append(target)
+        return False
+    if state == "folder":
+        done.blocked.append(target)
+        return False
+    seen = _hash(target)
+    if state == "edited":
+        if not force:
+            done.kept.append(target)
+            return False
+        done.backups.append((target, backups.save(target)))
+    if _hash(target) != seen:
+        done.saved_meanwhile.append(target)
+        return False
+    target.unlink()
+    done.removed.append(target)
+    return True
 
 
 def write_student_copies(
@@ -103,41 +204,21 @@ def write_student_copies(
     src_dir = Path(src_dir)
     dst_dir = student_dir(src_dir, dst_dir)
     require_dir(src_dir)
+    require_apart(src_dir, dst_dir)
+    sources = require_lectures(src_dir)
     dst_dir.mkdir(parents=True, exist_ok=True)
     old = read_manifest(dst_dir)
     entries = dict(old)
     done = Written()
     backups = Backups(dst_dir, now)
-    sources = lecture_notebooks(src_dir)
     for path in sources:
         text, _ = student_text(path)
-        target, expected = dst_dir / path.name, text_hash(text)
-        state = _state(target, expected, old.get(path.name))
-        if state in ("edited", "foreign"):
-            if not force:
-                done.kept.append(target)
-                continue
-            done.backups.append((target, backups.save(target)))
-        if state != "current":
-            target.write_text(text, encoding="utf-8", newline="\n")
-            done.written.append(target)
-        entries[path.name] = Generated(file_hash(path), expected)
+        if place(dst_dir / path.name, text, old.get(path.name), done, backups, force):
+            entries[path.name] = Generated(file_hash(path), text_hash(text))
     names = {p.name for p in sources}
     for extra in sorted(dst_dir.glob("*.ipynb")):
-        if extra.name in names:
-            continue
-        state = _state(extra, None, old.get(extra.name))
-        if state == "foreign":
-            done.left_alone.append(extra)
-            continue
-        if state == "edited":
-            if not force:
-                done.kept.append(extra)
-                continue
-            done.backups.append((extra, backups.save(extra)))
-        extra.unlink()
-        done.removed.append(extra)
-        del entries[extra.name]
+        if extra.name not in names and discard(extra, old.get(extra.name), done, backups, force):
+            entries.pop(extra.name, None)
     for name in list(entries):
         if name not in names and not (dst_dir / name).exists():
             del entries[name]  # its lecture notebook and its copy are both gone
@@ -151,24 +232,25 @@ def check_student_copies(
     """Every way ``dst_dir`` differs from what :func:`write_student_copies` would write, or leaks.
 
     Args:
-        src_dir: the lecture notebooks (``notebooks/``); none at all is in sync.
+        src_dir: the lecture notebooks (``notebooks/``); a folder without any is an error.
         dst_dir: the student copies; by default ``src_dir / "exercises"``.
         strict: count edited copies and notebooks the tool did not generate as
             problems (a clean clone, in CI); else they are a student's, and listed apart.
 
     Returns:
         ``problems``, one readable line each (empty when in sync): missing or stale
-        copies, an outdated manifest, unbalanced markers in a lecture notebook, and
-        answer text or lecturer-only cells in a generated copy; and ``students``:
-        the edited or foreign notebooks left alone.
+        copies, copies that cannot be opened, an outdated manifest, unbalanced
+        markers in a lecture notebook, and answer text or lecturer-only cells in a
+        generated copy; and ``students``: the edited or foreign notebooks left alone.
     """
     src_dir = Path(src_dir)
     dst_dir = student_dir(src_dir, dst_dir)
     require_dir(src_dir)
+    require_apart(src_dir, dst_dir)
+    sources = require_lectures(src_dir)
     checked = Checked()
     entries = read_manifest(dst_dir) if dst_dir.is_dir() else {}
     mine = checked.problems if strict else checked.students
-    sources = lecture_notebooks(src_dir)
     for path in sources:
         target = dst_dir / path.name
         shown = target.as_posix()
@@ -180,35 +262,38 @@ def check_student_copies(
             continue
         entry, expected = entries.get(path.name), text_hash(text)
         state = _state(target, expected, entry)
-        keep_it = (
-            f"which keeps this copy: it differs from the generated one; {FORCE} replaces it after saving it "
-            f"into {backup_hint(dst_dir)}"
-        )
+        replace = f"{FORCE} replaces it after saving it into {backup_hint(dst_dir)}"
         if state == "missing":
             checked.problems.append(f"{shown}: missing; run {REGENERATE} to write it")
-        elif entry is None:
+        elif state == "folder":
+            checked.problems.append(f"{shown}: a folder, where the student copy goes; move it away, then run "
+                                    f"{REGENERATE}")
+        elif state in ("edited", "foreign") and unreadable(target) is not None:
             checked.problems.append(
-                f"{shown}: not listed in {MANIFEST_NAME}; run {REGENERATE}"
-                + ("" if state == "current" else f" ({keep_it})")
+                f"{shown}: cannot be opened ({unreadable(target)}); a write was cut off or the file was damaged: "
+                f"{replace}"
             )
-        elif entry.copy_sha256 != expected:
+        elif entry is None:
+            if state == "current":
+                checked.problems.append(f"{shown}: not listed in {MANIFEST_NAME}; run {REGENERATE}")
+            else:
+                mine.append(f"{shown}: not listed in {MANIFEST_NAME} and differs from the generated copy, so it is "
+                            f"taken for a student's work; {replace}")
+        elif state == "current":
+            if entry.copy_sha256 != expected:
+                checked.problems.append(f"{dst_dir.as_posix()}/{MANIFEST_NAME}: out of date for {path.name}; "
+                                        f"run {REGENERATE}")
+        elif state == "generated":
             why = (
                 f"{path.as_posix()} changed since it was generated"
                 if entry.source_sha256 != file_hash(path)
                 else "the generator's output changed since it was generated"
             )
-            if state == "current":
-                checked.problems.append(f"{dst_dir.as_posix()}/{MANIFEST_NAME}: out of date for {path.name}; "
-                                        f"run {REGENERATE}")
-            else:
-                checked.problems.append(
-                    f"{shown}: stale, {why}; run {REGENERATE}" + (f" ({keep_it})" if state == "edited" else "")
-                )
-        elif state == "edited":
-            mine.append(
-                f"{shown}: differs from the copy generated from {path.as_posix()} (edited by hand); "
-                f"{FORCE} replaces it after saving it into {backup_hint(dst_dir)}"
-            )
+            checked.problems.append(f"{shown}: stale, {why}; run {REGENERATE}")
+        else:  # edited: a student's work, never stale
+            news = "" if entry.copy_sha256 == expected else f"; {path.as_posix()} changed since"
+            mine.append(f"{shown}: differs from the copy generated from {path.as_posix()} (edited by hand{news}); "
+                        f"{replace}")
     names = {p.name for p in sources}
     for extra in sorted(dst_dir.glob("*.ipynb")) if dst_dir.is_dir() else []:
         if extra.name in names:
