@@ -21,10 +21,17 @@ def positive_int(name: str, value: object) -> int:
     return int(value)
 
 
-def seed(name: str, value: object) -> int:
-    """``value`` as an int if it is a whole number in [0, 2**32), else a ValueError naming ``name``."""
+def seed(name: str, value: object, room: int = 0) -> int:
+    """``value`` as an int if it is a whole number in [0, 2**32 - room), else a ValueError naming ``name``.
+
+    ``room`` is how far the function counts up from it (``seed + i`` for
+    episode ``i``, ``seed + k`` for round ``k``): every derived seed must be a seed too.
+    """
     if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= MAX_SEED:
         raise ValueError(f"{name} must be an integer in [0, 2**32), got {value!r}")
+    if value + room > MAX_SEED:
+        raise ValueError(f"{name} must be an integer in [0, 2**32 - {room}) here, since {name} + {room} seeds part "
+                         f"of the run too, got {value!r}")
     return int(value)
 
 
