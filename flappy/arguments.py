@@ -11,24 +11,34 @@ import math
 from numbers import Integral, Real
 from pathlib import Path
 
+import numpy as np
+
 MAX_SEED = 2**32 - 1  # numpy and torch both accept seeds in [0, 2**32)
 
 
-def positive_int(name: str, value: object) -> int:
-    """``value`` as an int if it is a whole number >= 1, else a ValueError naming ``name``."""
+def positive_int(name: str, value: object, *, or_none: bool = False) -> int:
+    """``value`` as an int if it is a whole number >= 1 (a bool is not), else a ValueError naming ``name``.
+
+    With ``or_none``, None is allowed too (and returned).
+    """
+    if or_none and value is None:
+        return None
     if isinstance(value, bool) or not isinstance(value, Integral) or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        raise ValueError(f"{name} must be a positive integer{', or None' if or_none else ''}, got {value!r}")
     return int(value)
 
 
-def seed(name: str, value: object, room: int = 0) -> int:
+def seed(name: str, value: object, room: int = 0, *, or_none: bool = False) -> int:
     """``value`` as an int if it is a whole number in [0, 2**32 - room), else a ValueError naming ``name``.
 
     ``room`` is how far the function counts up from it (``seed + i`` for
-    episode ``i``, ``seed + k`` for round ``k``): every derived seed must be a seed too.
+    episode ``i``, ``seed + k`` for round ``k``): every derived seed must be a
+    seed too. With ``or_none``, None is allowed too (and returned).
     """
+    if or_none and value is None:
+        return None
     if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= value <= MAX_SEED:
-        raise ValueError(f"{name} must be an integer in [0, 2**32), got {value!r}")
+        raise ValueError(f"{name} must be an integer in [0, 2**32){', or None' if or_none else ''}, got {value!r}")
     if value + room > MAX_SEED:
         raise ValueError(f"{name} must be an integer in [0, 2**32 - {room}) here, since {name} + {room} seeds part "
                          f"of the run too, got {value!r}")
@@ -40,6 +50,50 @@ def positive_float(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value <= 0:
         raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
     return float(value)
+
+
+def actions(name: str, value: object) -> np.ndarray:
+    """``value`` as a float64 array if it is a real number or an array of them, all finite; else a ValueError.
+
+    Bools, strings, complex numbers, dicts and None are refused (``np.asarray``
+    would turn ``"0.5"`` or ``True`` into a number silently); a torch tensor is
+    read without its gradient.
+    """
+    if callable(getattr(value, "detach", None)):  # a torch tensor, perhaps one with requires_grad
+        value = value.detach().cpu().numpy()
+    allowed = f"{name} must be a real number in [0, 1] or an array of them (not a bool, string or complex)"
+    if isinstance(value, (str, bytes, dict, set)) or value is None:
+        raise ValueError(f"{allowed}, got {value!r}")
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError):
+        raise ValueError(f"{allowed}, got {value!r}") from None
+    if array.dtype.kind not in "iuf":
+        raise ValueError(f"{allowed}, got {value!r}")
+    array = array.astype(np.float64)
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite numbers in [0, 1], got {array[~np.isfinite(array)][:3]}")
+    return array
+
+
+def policy_module(name: str, value: object) -> object:
+    """``value`` if it is a float32 torch module (its parameters are), else a ValueError saying what to pass.
+
+    The series' states and chunks are float32; a float64 module (``.double()``)
+    would fail deep inside torch with a dtype mismatch.
+    """
+    import torch
+    from torch import nn
+
+    instance(name, value)
+    if not isinstance(value, nn.Module):
+        raise ValueError(f"{name} must be a torch nn.Module mapping states (B, 4) to chunks (B, T), "
+                         f"got {type(value).__name__}")
+    dtypes = {p.dtype for p in value.parameters()} - {torch.float32}
+    if dtypes:
+        raise ValueError(f"{name} has {', '.join(sorted(str(d) for d in dtypes))} parameters, but the series works "
+                         f"in float32: pass {name}.float()")
+    return value
 
 
 def instance(name: str, value: object) -> object:

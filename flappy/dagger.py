@@ -166,6 +166,23 @@ class DaggerResult:
         return f"DaggerResult({self.relabeler}, {len(self.results) - 1} rounds, mean length {curve})"
 
 
+def check_dagger_arguments(relabeler: object, rounds: int, rollout_episodes: int, epochs: int, batch_size: int,
+                           lr: float, seed: int, eval_episodes: int, eval_seed: int) -> None:
+    """:func:`dagger`'s arguments, each by its own name, before any rollout or training."""
+    if not isinstance(relabeler, Expert) and relabeler not in RELABELERS:
+        make_relabeler(relabeler, "easy")  # its message names the allowed values
+    rounds = arguments.positive_int("rounds", rounds)
+    rollout_episodes = arguments.positive_int("rollout_episodes", rollout_episodes)
+    arguments.positive_int("epochs", epochs)
+    arguments.positive_int("batch_size", batch_size)
+    arguments.positive_float("lr", lr)
+    arguments.seed("seed", seed, room=rounds)  # round k trains with seed + k
+    arguments.seed("eval_seed", eval_seed, room=arguments.positive_int("eval_episodes", eval_episodes) - 1)
+    if ROLLOUT_SEED + rounds * rollout_episodes - 1 > arguments.MAX_SEED:
+        raise ValueError(f"rounds * rollout_episodes must leave the rollout seeds below 2**32, got {rounds} * "
+                         f"{rollout_episodes}")
+
+
 def dagger(
     policy: nn.Module,
     demos: Demos,
@@ -212,8 +229,8 @@ def dagger(
     if not isinstance(demos, Demos):
         raise ValueError(f"demos must be the Demos the policy learned from, got {type(demos).__name__}")
     difficulty = demos.difficulty
-    rounds = arguments.positive_int("rounds", rounds)
-    rollout_episodes = arguments.positive_int("rollout_episodes", rollout_episodes)
+    check_dagger_arguments(relabeler, rounds, rollout_episodes, epochs, batch_size, lr, seed, eval_episodes, eval_seed)
+    arguments.policy_module("policy", policy)
     expert = make_relabeler(relabeler, difficulty, seed)
     policy = copy.deepcopy(policy)
     results, histories = [evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed)], []

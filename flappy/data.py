@@ -148,7 +148,8 @@ def collect_demos(
     """Run the expert and window its episodes into (state, 20-step chunk) pairs.
 
     Environment episode ``i`` is seeded ``seed + i``; the expert's coin flips are
-    seeded with ``seed`` too, so the same arguments give the same demos.
+    seeded with ``seed`` too (a given ``expert`` is reseeded from its own seed),
+    so the same arguments give the same demos.
 
     Args:
         difficulty: ``"easy"`` or ``"hard"``.
@@ -161,7 +162,12 @@ def collect_demos(
     Returns:
         :class:`Demos` with ``states (N, 4)``, ``actions (N, 20)`` float32.
     """
+    episodes = arguments.positive_int("episodes", episodes)
+    seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
     expert = Expert(difficulty, seed=seed) if expert is None else expert  # Expert checks the difficulty
+    if not isinstance(expert, Expert):
+        raise ValueError(f"expert must be an fb.Expert or fb.DeterministicExpert, got {type(expert).__name__}")
     if expert.difficulty != difficulty:
         raise ValueError(f"the expert is for {expert.difficulty!r} but demos are for {difficulty!r}")
+    expert.reseed()  # the same expert object gives the same demos for the same arguments
     return demos_from_episodes(run_expert(expert, episodes, seed), difficulty, window=window)

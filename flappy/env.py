@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from flappy import arguments
 from flappy import physics as ph
 from flappy.world import World
 
@@ -42,25 +43,20 @@ def _check_render_mode(render_mode: str | None) -> str | None:
 
 
 def _check_max_episode_steps(max_episode_steps: Any) -> int | None:
-    if max_episode_steps is None:
-        return None
-    if isinstance(max_episode_steps, (bool, np.bool_)) or not isinstance(max_episode_steps, (int, np.integer)) \
-            or max_episode_steps < 1:
-        raise ValueError(f"max_episode_steps must be a positive int, or None for no cap, got {max_episode_steps!r}")
-    return int(max_episode_steps)
+    return arguments.positive_int("max_episode_steps", max_episode_steps, or_none=True)
 
 
-def _check_seed(seed: Any) -> int | None:
-    if seed is None:
-        return None
-    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"seed must be a non-negative int or None, got {seed!r}")
-    return int(seed)
+def _check_seed(seed: Any, room: int = 0) -> int | None:
+    return arguments.seed("seed", seed, room, or_none=True)
+
+
+class ResetNeeded(gym.error.ResetNeeded, RuntimeError):
+    """Gymnasium's order error (step or render before reset); a RuntimeError too."""
 
 
 def _check_targets(action: Any, num_envs: int | None) -> np.ndarray:
     """Turn an action into ``(n,)`` float64 targets clamped to [0, 1], or raise."""
-    a = np.asarray(action, dtype=np.float64)
+    a = arguments.actions("action", action)
     if num_envs is None:
         if a.size != 1:
             raise ValueError(
@@ -74,10 +70,16 @@ def _check_targets(action: Any, num_envs: int | None) -> np.ndarray:
             f"shape {a.shape}; to execute action chunks, pass column k of the (num_envs, 20) "
             "chunks at the k-th step"
         )
-    a = a.reshape(-1)
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"actions must be finite numbers in [0, 1], got {a[~np.isfinite(a)][:3]}")
-    return np.clip(a, 0.0, 1.0)
+    return np.clip(a.reshape(-1), 0.0, 1.0)
+
+
+def warn_no_render_mode(env: gym.Env | gym.vector.VectorEnv) -> None:
+    """Gymnasium's warning for ``render()`` without a render mode (as its classic-control envs give it)."""
+    gym.logger.warn(
+        "You are calling render method without specifying any render mode. You can specify the render_mode at "
+        f'initialization, e.g. gym.make("{env.spec.id if env.spec else "flappy/FlappyBird-v0"}", '
+        'render_mode="rgb_array")'
+    )
 
 
 def pipe_pixels(gaps: np.ndarray, t: int) -> np.ndarray:
@@ -150,7 +152,8 @@ class FlappyBirdEnv(gym.Env):
     ``Box(0, 1, (1,), float32)``: the target height as a fraction of the screen
     height (0 is the top). A float is accepted too. Out-of-range targets are
     clamped to [0, 1]; NaN, infinite and multi-valued actions raise ``ValueError``
-    (execute an action chunk one target at a time).
+    (execute an action chunk one target at a time), and so do bools, strings
+    and complex numbers.
 
     ## Observation Space
     ``Box(low, high, (4,), float32)``, float32 of values computed in float64;
@@ -191,7 +194,9 @@ class FlappyBirdEnv(gym.Env):
 
     ``info["crash_cause"]`` names it. Truncated when ``max_episode_steps``
     (1000) steps are done, even on a crashing step (then both flags are set);
-    reaching it counts as success.
+    reaching it counts as success. Made with ``gym.make``, the cap is
+    Gymnasium's ``TimeLimit`` (1000, or ``gym.make(..., max_episode_steps=n)``)
+    and the env keeps no second one.
 
     ## Info
     ``velocity`` (px/step, positive is down), ``pipes_passed``, and the next
@@ -199,7 +204,10 @@ class FlappyBirdEnv(gym.Env):
     ``double_gap``; ``crash_cause`` on termination.
 
     ## Arguments
-    ``FlappyBirdEnv(difficulty="easy", render_mode=None, max_episode_steps=1000)``,
+    ``FlappyBirdEnv(difficulty="easy", render_mode=None, max_episode_steps=1000)``.
+    As Gymnasium's envs: ``step`` or ``render`` before ``reset`` raises
+    ``gymnasium.error.ResetNeeded``; ``render()`` without a render mode warns
+    and returns None. ``gaps`` and ``bird_y`` are copies of the state.
     ``difficulty`` in ``{"easy", "hard"}``, ``render_mode`` in ``{None, "rgb_array"}``
     (``uint8 (448, 800, 3)`` frames drawn with numpy; openings are drawn 105 px
     tall, the room a 15 px-radius body has), ``max_episode_steps`` a positive int
@@ -225,23 +233,23 @@ class FlappyBirdEnv(gym.Env):
         self.observation_space = observation_space()
         self.action_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
         self._world = World(difficulty, 1)
-        self._needs_reset = True
+        self._needs_reset = self._never_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=_check_seed(seed))
         self._world = World(self.difficulty, 1)
         self._world.reset(0, self.np_random)
-        self._needs_reset = False
+        self._needs_reset = self._never_reset = False
         return self._world.observe()[0], self._info()
 
     def step(self, action):
         if self._needs_reset:
-            raise RuntimeError("call reset() before step(), and again after an episode ends")
+            raise ResetNeeded("call reset() before step(), and again after an episode ends")
         targets = _check_targets(action, None)
         causes, rewards = self._world.step(targets, np.array([0]), [self.np_random])
         terminated = bool(causes[0])
         t = int(self._world.t[0])
-        truncated = self.max_episode_steps is not None and t >= self.max_episode_steps
+        truncated = self._cap is not None and t >= self._cap
         self._needs_reset = terminated or truncated
         info = self._info()
         if terminated:
@@ -249,15 +257,23 @@ class FlappyBirdEnv(gym.Env):
         return self._world.observe()[0], float(rewards[0]), terminated, truncated, info
 
     def render(self):
-        if self.render_mode == "rgb_array":
-            w = self._world
-            return render_frame(float(w.y[0]), w.gaps[0], int(w.t[0]))
-        return None
+        if self.render_mode is None:
+            warn_no_render_mode(self)
+            return None
+        if self._never_reset:
+            raise ResetNeeded("call reset() before render(): there is no episode to draw yet")
+        w = self._world
+        return render_frame(float(w.y[0]), w.gaps[0], int(w.t[0]))
+
+    @property
+    def _cap(self) -> int | None:
+        """The env's own step cap; made by ``gym.make``, Gymnasium's TimeLimit holds the one cap instead."""
+        return None if self.spec is not None else self.max_episode_steps
 
     @property
     def gaps(self) -> np.ndarray:
-        """``(P, 2)`` gap centres of this episode's pipes in spawn order, px (NaN past those spawned)."""
-        return self._world.gaps[0]
+        """``(P, 2)`` gap centres of this episode's pipes in spawn order, px (NaN past those spawned); a copy."""
+        return self._world.gaps[0].copy()
 
     @property
     def bird_y(self) -> float:

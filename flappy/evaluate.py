@@ -148,6 +148,8 @@ def check_policy(policy: object) -> Policy:
     arguments.instance("policy", policy)
     if isinstance(policy, Expert):
         raise ValueError("an Expert acts at every step, not in chunks: use fb.evaluate_expert(expert)")
+    if isinstance(policy, nn.Module):
+        return arguments.policy_module("policy", policy)
     if not callable(policy):
         raise ValueError(f"policy must be a torch module or a callable, got {type(policy).__name__}")
     return policy

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from flappy import arguments
 from flappy.physics import check_difficulty
 
 SMOOTHING = 0.15  # exponential moving average factor on the raw target
@@ -47,8 +48,16 @@ class Expert:
 
     def __init__(self, difficulty: str = "easy", seed: int | np.random.Generator | None = None):
         self.difficulty = check_difficulty(difficulty)
+        if not isinstance(seed, np.random.Generator):
+            seed = arguments.seed("seed", seed, or_none=True)
+        self.seed = seed
         self.rng = np.random.default_rng(seed)
         self.reset()
+
+    def reseed(self) -> None:
+        """Start the coin flips again from the seed it was made with (an int seed; a Generator goes on)."""
+        if not isinstance(self.seed, np.random.Generator):
+            self.rng = np.random.default_rng(self.seed)
 
     def reset(self, num_envs: int = 1) -> None:
         """Forget everything: the smoothed target, the commitment, the current pipe."""
@@ -76,6 +85,9 @@ class Expert:
         given = np.asarray(obs)
         if given.ndim != 2 or given.shape[1] != 4:
             raise ValueError(f"act_batch takes observations of shape (n, 4), got {given.shape}")
+        if given.dtype.kind not in "iuf" or not np.all(np.isfinite(given)):
+            raise ValueError(f"act_batch takes observations of finite real numbers, got dtype {given.dtype} "
+                             "with NaN, infinite or non-numeric values")
         if len(given) != len(self.smoothed):
             self.reset(num_envs=len(given))
         obs = given.astype(np.float64)

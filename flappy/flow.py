@@ -24,6 +24,7 @@ from collections.abc import Callable
 import torch
 from torch import nn
 
+from flappy import arguments
 from flappy.data import ACTION_CHUNK
 
 # Euler steps from noise to a chunk. One step returns x0 + v(x0, 0), which is
@@ -127,8 +128,7 @@ class FlowMatchingPolicy(nn.Module):
         seed: int = 0,
     ):
         super().__init__()
-        if steps < 1:
-            raise ValueError(f"steps must be a positive number of Euler steps, got {steps!r}")
+        steps = arguments.positive_int("steps", steps)
         self.action_dim, self.steps, self.num_frequencies = action_dim, steps, num_frequencies
         cond = hidden
         self.embed = nn.Sequential(
@@ -174,9 +174,7 @@ class FlowMatchingPolicy(nn.Module):
             steps: ``K``, the number of Euler steps (default ``self.steps``).
             generator: the noise's generator (default the policy's own).
         """
-        steps = self.steps if steps is None else steps
-        if steps < 1:
-            raise ValueError(f"steps must be a positive number of Euler steps, got {steps!r}")
+        steps = self.steps if steps is None else arguments.positive_int("steps", steps)
         if state.ndim != 2:
             raise ValueError(f"states must have shape (B, 4), got {tuple(state.shape)}")
         generator = self.generator if generator is None else generator
@@ -208,6 +206,9 @@ def flow_matching_loss(
     Returns:
         a scalar tensor with a gradient.
     """
+    if not isinstance(policy, FlowMatchingPolicy):
+        raise ValueError(f"flow_matching_loss trains a FlowMatchingPolicy (it needs its velocity field), got "
+                         f"{type(policy).__name__}; a BCPolicy is trained with fb.mse_loss")
     x1 = policy.normalise(a_batch)  # (B, 20)
     x0 = torch.randn_like(x1)  # (B, 20)
     t = torch.rand(len(x1), 1, dtype=x1.dtype)  # (B, 1)

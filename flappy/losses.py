@@ -25,6 +25,10 @@ def mse_loss(policy: nn.Module, s_batch: torch.Tensor, a_batch: torch.Tensor) ->
     Returns:
         a scalar tensor with a gradient.
     """
+    if not isinstance(s_batch, torch.Tensor) or not isinstance(a_batch, torch.Tensor):
+        raise ValueError(f"mse_loss takes torch tensors s_batch (B, 4) and a_batch (B, 20), got "
+                         f"{type(s_batch).__name__} and {type(a_batch).__name__}: wrap numpy arrays with "
+                         "torch.as_tensor(x, dtype=torch.float32)")
     predicted = policy(s_batch)  # (B, 20)
     if predicted.shape != a_batch.shape:
         raise ValueError(f"the policy predicted shape {tuple(predicted.shape)} for expert chunks of shape "

@@ -13,11 +13,21 @@ from dataclasses import dataclass
 
 from torch import nn
 
-from flappy.dagger import DAGGER_EPOCHS, DAGGER_ROLLOUT_EPISODES, DAGGER_ROUNDS, DaggerResult, dagger
+from flappy import arguments
+from flappy.dagger import (
+    DAGGER_BATCH_SIZE,
+    DAGGER_EPOCHS,
+    DAGGER_ROLLOUT_EPISODES,
+    DAGGER_ROUNDS,
+    DaggerResult,
+    check_dagger_arguments,
+    dagger,
+)
 from flappy.data import Demos, collect_demos
 from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
 from flappy.flow import SAMPLE_STEPS, FlowMatchingPolicy, PairFn, flow_matching_loss, flow_pair
 from flappy.losses import mse_loss
+from flappy.physics import check_difficulty
 from flappy.policies import BCPolicy
 from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
 
@@ -41,9 +51,23 @@ class Run:
     result: EvalResult | None
 
 
+def _check(difficulty: str, demo_episodes: int, epochs: int, seed: int, eval_episodes: int | None,
+           eval_seed: int, make_policy: object = BCPolicy) -> None:
+    """The recipes' arguments, each by its own name, before any work."""
+    check_difficulty(difficulty)
+    arguments.positive_int("demo_episodes", demo_episodes)
+    arguments.positive_int("epochs", epochs)
+    arguments.seed("seed", seed, room=demo_episodes - 1)  # demo episode i is seeded seed + i
+    if eval_episodes is not None:
+        arguments.seed("eval_seed", eval_seed, room=arguments.positive_int("eval_episodes", eval_episodes) - 1)
+    if not isinstance(make_policy, type) and isinstance(make_policy, nn.Module) or not callable(make_policy):
+        raise ValueError(f"make_policy must make a new policy when called (a class like BCPolicy, without "
+                         f"parentheses), got {make_policy!r}")
+
+
 def _evaluated(run: Run, difficulty: str, eval_episodes: int | None, eval_seed: int, record: bool) -> Run:
-    """``run`` with its evaluation over ``eval_episodes`` episodes filled in (none if 0 or None)."""
-    if eval_episodes:
+    """``run`` with its evaluation over ``eval_episodes`` episodes filled in (none if None)."""
+    if eval_episodes is not None:
         run.result = evaluate(run.policy, difficulty, episodes=eval_episodes, seed=eval_seed, record=record)
     return run
 
@@ -74,6 +98,7 @@ def bc_recipe(
             function (:func:`flappy.data.window_chunks` by default); the notebooks
             pass the student's own when their checks say correct.
     """
+    _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed, make_policy)
     demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed, window=window)
     policy = make_policy()
     history = train(policy, loss_fn, demos, epochs=epochs, seed=seed, progress=progress)
@@ -121,8 +146,9 @@ def flow_recipe(
         record: keep the evaluation trajectories.
         pair: the ``(x_t, v_target)`` function of the loss; notebook 06 passes the student's ``flow_pair``.
     """
-    demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed)
+    _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed)
     policy = FlowMatchingPolicy(steps=steps)
+    demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed)
     loss = functools.partial(flow_matching_loss, pair=pair)
     history = train(
         policy, loss, demos, epochs=epochs, batch_size=batch_size, lr=lr, seed=seed,
@@ -162,6 +188,9 @@ def dagger_recipe(
         :class:`~flappy.dagger.DaggerResult`: ``.policy``, ``.results`` (one
         :class:`EvalResult` per round, BC first), ``.result`` (the last), ``.demos``.
     """
+    _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed, make_policy)
+    check_dagger_arguments(relabeler, rounds, rollout_episodes, epochs, DAGGER_BATCH_SIZE, 1e-3, seed, eval_episodes,
+                           eval_seed)
     start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress,
                       make_policy=make_policy, loss_fn=loss_fn)
     return dagger(

@@ -13,6 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
+from flappy import arguments
 from flappy.env import MAX_STEPS
 from flappy.vector_env import FlappyBirdVectorEnv
 
@@ -90,9 +91,9 @@ def rollout(
     episode still running. A finished episode is autoreset by the vector env;
     what happens after its end is ignored.
     """
-    if not isinstance(episodes, (int, np.integer)) or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    env = FlappyBirdVectorEnv(int(episodes), difficulty, max_episode_steps=max_steps)
+    episodes = arguments.positive_int("episodes", episodes)
+    seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
+    env = FlappyBirdVectorEnv(episodes, difficulty, max_episode_steps=max_steps)
     obs, info = env.reset(seed=seed)
     controller.reset(env.num_envs)
     n = env.num_envs
@@ -113,11 +114,12 @@ def rollout(
             act_buf[t] = np.clip(targets, 0.0, 1.0)
             obs_buf[t + 1], y_buf[t + 1], v_buf[t + 1] = obs, env.bird_y, info["velocity"]
         ended = (terminated | truncated) & ~done
+        every_gap = env.gaps if record and ended.any() else None  # (n, P, 2), one copy per step that ends one
         for i in np.flatnonzero(ended):
             lengths[i] = t + 1
             causes[i] = str(info["crash_cause"][i]) if terminated[i] else None
             if record:
-                gaps[i] = env.gaps[i][~np.isnan(env.gaps[i, :, 0])]  # the ended episode's, till the next step
+                gaps[i] = every_gap[i][~np.isnan(every_gap[i, :, 0])]  # the ended episode's, till the next step
         done |= ended
         if done.all():
             break

@@ -9,6 +9,7 @@ step. The only extras are a progress bar and the two CPU settings of
 
 from __future__ import annotations
 
+import copy
 import os
 import time
 from collections.abc import Callable
@@ -75,9 +76,7 @@ def demo_tensors(demos: Demos) -> tuple[torch.Tensor, torch.Tensor]:
 
 def check_policy(policy: object, states: torch.Tensor, chunk: int) -> nn.Module:
     """``policy`` if it is a module with parameters that maps ``(B, 4)`` to ``(B, chunk)``; else a ValueError."""
-    arguments.instance("policy", policy)
-    if not isinstance(policy, nn.Module):
-        raise ValueError(f"policy must be a torch nn.Module, got {type(policy).__name__}")
+    arguments.policy_module("policy", policy)
     if not any(p.requires_grad for p in policy.parameters()):
         raise ValueError("the policy has no parameters to train: did its __init__ call super().__init__() "
                          "and assign its layers to self?")
@@ -141,10 +140,13 @@ def train(
     seed = arguments.seed("seed", seed)
     if not callable(loss_fn):
         raise ValueError(f"loss_fn must be a function loss_fn(policy, s_batch, a_batch), got {loss_fn!r}")
+    if not isinstance(demos, Demos):
+        raise ValueError(f"demos must be the Demos to learn from (fb.collect_demos(...)), got {type(demos).__name__}")
     states, actions = demo_tensors(demos)  # (N, 4), (N, T)
     history, start = History(), time.perf_counter()
     with small_net_cpu(), torch.random.fork_rng():
         check_policy(policy, states, actions.shape[1])
+        before = copy.deepcopy(policy.state_dict())  # put back if the loss turns non-finite
         if reinit:
             reinitialise(policy, seed)
         torch.manual_seed(seed)
@@ -162,13 +164,17 @@ def train(
                 s_batch = epoch_states[first : first + batch_size]  # (B, 4)
                 a_batch = epoch_actions[first : first + batch_size]  # (B, T)
                 loss = check_loss(loss_fn(policy, s_batch, a_batch), loss_fn)
+                if not torch.isfinite(loss):
+                    policy.load_state_dict(before)  # the caller's weights, as they were given
+                    raise FloatingPointError(
+                        f"the training loss became {loss.item()} at epoch {epoch + 1}, step {first // batch_size + 1}; "
+                        f"training stopped there and the policy keeps its weights from before the call (try a "
+                        f"smaller lr than {lr})")
                 optimizer.zero_grad()
                 loss.backward()
                 optimizer.step()
                 total += loss.item() * len(s_batch)
             history.losses.append(total / len(states))
-            if not np.isfinite(history.losses[-1]):
-                raise FloatingPointError(f"the training loss became {history.losses[-1]} at epoch {epoch + 1}")
             bar.set_postfix(loss=f"{history.losses[-1]:.4f}")
         policy.eval()
     history.seconds = time.perf_counter() - start

@@ -13,15 +13,18 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from flappy import arguments
 from flappy import physics as ph
 from flappy.env import (
     MAX_STEPS,
+    ResetNeeded,
     _check_max_episode_steps,
     _check_render_mode,
     _check_seed,
     _check_targets,
     observation_space,
     render_frame,
+    warn_no_render_mode,
 )
 from flappy.world import World
 
@@ -46,7 +49,7 @@ class FlappyBirdVectorEnv(VectorEnv):
     Info: the keys of :class:`~flappy.env.FlappyBirdEnv` as ``(num_envs,)``
     arrays, each with Gymnasium's ``_key`` mask; ``crash_cause`` holds ``""``
     where no crash. Pipe gap centres of every sub-env are in ``self.gaps`` (px),
-    in spawn order.
+    in spawn order (a copy). Seeds: an int, None, or a list of one per sub-env.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 30, "autoreset_mode": AutoresetMode.NEXT_STEP}
@@ -58,9 +61,7 @@ class FlappyBirdVectorEnv(VectorEnv):
         render_mode: str | None = None,
         max_episode_steps: int | None = MAX_STEPS,
     ):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        self.num_envs = int(num_envs)
+        self.num_envs = arguments.positive_int("num_envs", num_envs)
         self.difficulty = ph.check_difficulty(difficulty)
         self.render_mode = _check_render_mode(render_mode)
         self.max_episode_steps = _check_max_episode_steps(max_episode_steps)
@@ -79,12 +80,12 @@ class FlappyBirdVectorEnv(VectorEnv):
 
     @property
     def gaps(self) -> np.ndarray:
-        """``(num_envs, P, 2)`` gap centres of every sub-env's pipes, px (NaN past those spawned)."""
-        return self._world.gaps
+        """``(num_envs, P, 2)`` gap centres of every sub-env's pipes, px (NaN past those spawned); a copy."""
+        return self._world.gaps.copy()
 
     def _seeds(self, seed) -> list[int | None]:
-        if isinstance(seed, (str, bytes)) or not hasattr(seed, "__iter__"):
-            first = _check_seed(seed)
+        if not isinstance(seed, (list, tuple, np.ndarray)):
+            first = _check_seed(seed, room=self.num_envs - 1)  # sub-env i is seeded seed + i
             return [None if first is None else first + i for i in range(self.num_envs)]
         seeds = [_check_seed(s) for s in seed]
         if len(seeds) != self.num_envs:
@@ -103,7 +104,7 @@ class FlappyBirdVectorEnv(VectorEnv):
 
     def step(self, actions):
         if self._rngs is None:
-            raise RuntimeError("call reset() before step()")
+            raise ResetNeeded("call reset() before step()")
         targets = _check_targets(actions, self.num_envs)
         causes = np.full(self.num_envs, "", dtype=object)
         rewards = np.zeros(self.num_envs)
@@ -121,10 +122,13 @@ class FlappyBirdVectorEnv(VectorEnv):
         return self._world.observe(), rewards, terminated, truncated, self._info(causes)
 
     def render(self):
-        if self.render_mode == "rgb_array":
-            w = self._world
-            return tuple(render_frame(float(w.y[i]), w.gaps[i], int(w.t[i])) for i in range(self.num_envs))
-        return None
+        if self.render_mode is None:
+            warn_no_render_mode(self)
+            return None
+        if self._rngs is None:
+            raise ResetNeeded("call reset() before render(): there are no episodes to draw yet")
+        w = self._world
+        return tuple(render_frame(float(w.y[i]), w.gaps[i], int(w.t[i])) for i in range(self.num_envs))
 
     def _info(self, causes: np.ndarray) -> dict[str, np.ndarray]:
         info: dict[str, np.ndarray] = self._world.info()

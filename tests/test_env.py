@@ -281,7 +281,8 @@ def test_rgb_array_frames_are_drawn_with_numpy():
     frame = env.render()
     assert frame.shape == (448, 800, 3) and frame.dtype == np.uint8
     assert len(np.unique(frame.reshape(-1, 3), axis=0)) >= 3  # sky, pipes, bird
-    assert fb.FlappyBirdEnv("easy").render() is None
+    with pytest.warns(UserWarning, match="without specifying any render mode"):
+        assert fb.FlappyBirdEnv("easy").render() is None
     venv = fb.FlappyBirdVectorEnv(2, render_mode="rgb_array")
     venv.reset(seed=0)
     assert [f.shape for f in venv.render()] == [(448, 800, 3)] * 2
@@ -360,18 +361,18 @@ def test_reset_with_the_same_seed_gives_the_same_episode():
 def test_max_episode_steps_must_be_a_positive_int_or_none(bad):
     for make in (lambda: fb.FlappyBirdEnv(max_episode_steps=bad),
                  lambda: fb.FlappyBirdVectorEnv(2, max_episode_steps=bad)):
-        with pytest.raises(ValueError, match=r"max_episode_steps must be a positive int, or None"):
+        with pytest.raises(ValueError, match=r"max_episode_steps must be a positive integer, or None"):
             make()
     assert fb.FlappyBirdEnv(max_episode_steps=None).max_episode_steps is None
 
 
 @pytest.mark.parametrize("bad", [1.5, "x", -1])
 def test_a_seed_that_is_not_a_non_negative_int_is_named_in_the_error(bad):
-    with pytest.raises(ValueError, match=r"seed must be a non-negative int or None, got"):
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*32\), or None, got"):
         fb.FlappyBirdEnv().reset(seed=bad)
     venv = fb.FlappyBirdVectorEnv(2)
     for seed in (bad, [0, bad]):
-        with pytest.raises(ValueError, match=r"seed must be a non-negative int or None, got"):
+        with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*32\), or None, got"):
             venv.reset(seed=seed)
 
 
