@@ -129,11 +129,13 @@ def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
                      "--rollout-episodes", "1", "--epochs", "1", "--eval-episodes", "2", "--json",
                      "--results-dir", str(tmp_path)])
     assert code == 0
-    printed = json.loads(capsys.readouterr().out)
-    assert printed["method"] == "dagger" and printed["relabeler"] == "stochastic"
-    assert len(printed["round_means"]) == 2 and len(printed["lengths"]) == 2
-    assert json.loads((tmp_path / "dagger-stochastic_easy.json").read_text()) == printed
-    assert "mean per round" in (tmp_path / "dagger-stochastic_easy.txt").read_text()
+    printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert printed["method"] == "dagger" and printed["relabeler"] == "stochastic" and printed["rounds"] == 1
+    (row,) = printed["per_seed"]
+    assert len(row["round_means"]) == 2 and len(row["lengths"]) == 2
+    (written,) = tmp_path.glob("dagger-stochastic_easy_seed0_*.json")
+    assert json.loads(written.read_text()) == printed
+    assert "mean per round" in written.with_suffix(".txt").read_text()
 
 
 # The recipe: each run is a few seconds per round.

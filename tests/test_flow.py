@@ -123,9 +123,9 @@ def test_the_loss_trains_through_the_one_loop(easy_demos):
 
 
 def test_bad_arguments_raise_helpful_errors():
-    with pytest.raises(ValueError, match="Euler steps"):
+    with pytest.raises(ValueError, match="steps must be a positive integer, got 0"):
         fb.FlowMatchingPolicy(steps=0)
-    with pytest.raises(ValueError, match="Euler steps"):
+    with pytest.raises(ValueError, match="steps must be a positive integer, got 0"):
         fb.FlowMatchingPolicy().sample(torch.rand(2, 4), steps=0)
     with pytest.raises(ValueError, match=r"shape \(B, 4\)"):
         fb.FlowMatchingPolicy().sample(torch.rand(4))
@@ -140,9 +140,11 @@ def test_command_line_prints_json(tmp_path, capsys):
     code = cli_main(["flow", "--env", "easy", "--episodes", "1", "--epochs", "1", "--eval-episodes", "2",
                      "--json", "--results-dir", str(tmp_path)])
     assert code == 0
-    printed = json.loads(capsys.readouterr().out)
-    assert printed["method"] == "flow" and len(printed["lengths"]) == 2
-    assert json.loads((tmp_path / "flow_easy.json").read_text()) == printed
+    printed = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert printed["method"] == "flow" and printed["steps"] == SAMPLE_STEPS
+    assert len(printed["per_seed"][0]["lengths"]) == 2
+    (written,) = tmp_path.glob("flow_easy_seed0_*.json")
+    assert json.loads(written.read_text()) == printed
 
 
 # The recipe itself: about 25 s of training on one CPU thread.
