@@ -16,6 +16,7 @@ timestamps or version strings in the files: the same code writes the same bytes.
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 import tempfile
 import time
@@ -24,21 +25,19 @@ from functools import cache
 from pathlib import Path
 
 import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from PIL import Image
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402  (after choosing the backend)
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from PIL import Image  # noqa: E402
-
-from flappy.dagger import DaggerResult, dagger  # noqa: E402
-from flappy.evaluate import EvalResult, evaluate, evaluate_expert  # noqa: E402
-from flappy.expert import Expert  # noqa: E402
-from flappy.plots import chunking, controller, escape, frames, losses, task, trap  # noqa: E402
-from flappy.plots import flow as flow_plots  # noqa: E402
-from flappy.plots.base import SLIDE_DPI, SLIDE_STYLE  # noqa: E402
-from flappy.recipes import EVAL_EPISODES, Run, bc_recipe, flow_recipe  # noqa: E402
+from flappy import arguments, files
+from flappy.dagger import DaggerResult, dagger
+from flappy.evaluate import EvalResult, evaluate, evaluate_expert
+from flappy.expert import Expert
+from flappy.plots import chunking, controller, escape, frames, losses, task, trap
+from flappy.plots import flow as flow_plots
+from flappy.plots.base import SLIDE_DPI, SLIDE_STYLE
+from flappy.recipes import EVAL_EPISODES, Run, bc_recipe, flow_recipe
 
 FIGURES_DIR = Path(__file__).resolve().parent.parent / "figures"
 DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
@@ -180,7 +179,9 @@ def draw(name: str, folder: Path) -> Path:
         fig = make_figure(name)
         try:
             path = folder / f"{name}.png"
-            fig.savefig(path, dpi=DPI, metadata={"Software": None})
+            png = io.BytesIO()
+            fig.savefig(png, format="png", dpi=DPI, metadata={"Software": None})
+            files.write_bytes(path, png.getvalue())
         finally:
             plt.close(fig)
     return path
@@ -228,10 +229,15 @@ def check(folder: Path = FIGURES_DIR, tolerance_of: Callable[[str], float] = tol
 
 
 def main(argv: list[str] | None = None) -> int:
+    return files.run_tool("python -m flappy.figures", lambda: run(argv))
+
+
+def run(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m flappy.figures", description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="fail if figures/ is not what the code draws")
-    parser.add_argument("--out", type=Path, default=FIGURES_DIR, help="the folder to write or check")
+    parser.add_argument("--out", type=arguments.path_type, default=FIGURES_DIR, help="the folder to write or check")
     args = parser.parse_args(argv)
+    matplotlib.use("Agg")  # the command line draws off screen; importing this module leaves the caller's backend
     start = time.perf_counter()
     if args.check:
         problems = check(args.out)

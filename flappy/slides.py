@@ -22,6 +22,7 @@ Two jobs, both for presenting the lecture notebooks at 1280x720:
 
 from __future__ import annotations
 
+import argparse
 import copy
 import json
 import shutil
@@ -30,6 +31,8 @@ import tempfile
 from pathlib import Path
 
 import nbformat
+
+from flappy import arguments, files
 
 ROOT = Path(__file__).resolve().parents[1]
 LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -184,17 +187,28 @@ def build(notebooks: list[Path] | None = None, out: Path | str = ROOT / "slides"
             nb = _widget_pictures(nbformat.read(path, as_version=4))
             body, _ = slides.from_notebook_node(nb, resources={"metadata": {"name": path.stem}})
             target = out / f"{path.stem}.slides.html"
-            target.write_text(body, encoding="utf-8")
+            files.write_text(target, body)
             written.append(target)
     return written
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = sys.argv[1:] if argv is None else argv
-    out = Path(args[0]) if args else ROOT / "slides"
-    for path in build(out=out):
+def run(argv: list[str] | None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m flappy.slides",
+                                     description="write one offline reveal.js deck per lecture notebook")
+    parser.add_argument("out", nargs="?", type=arguments.path_type, default=ROOT / "slides",
+                        help="the folder to write the decks into (default: slides/ in the repository)")
+    args = parser.parse_args(argv)
+    try:
+        files.check_writable(args.out, f"OUT {args.out}")
+    except OSError as error:
+        parser.error(str(error))
+    for path in build(out=args.out):
         print(f"wrote {path.relative_to(Path.cwd()) if path.is_relative_to(Path.cwd()) else path}")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    return files.run_tool("python -m flappy.slides", lambda: run(argv))
 
 
 # --------------------------------------------------------------------------- live deck in JupyterLab
