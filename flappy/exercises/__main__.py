@@ -19,9 +19,10 @@ import sys
 from pathlib import Path
 
 from flappy import arguments, files
+from flappy.exercises.keep import Written
 from flappy.exercises.nbgrader_course import update_course
 from flappy.exercises.notebooks import DEFAULT_SRC, lecture_notebooks
-from flappy.exercises.sync import FORCE, Written, backup_hint, check_student_copies, student_dir, write_student_copies
+from flappy.exercises.sync import FORCE, backup_hint, check_student_copies, student_dir, write_student_copies
 
 PROG = "python -m flappy.exercises"
 

@@ -36,6 +36,7 @@ from pathlib import Path
 from nbformat import NotebookNode
 from nbformat.v4 import new_code_cell
 
+from flappy.exercises.keep import Written, discard, place
 from flappy.exercises.manifest import Backups, Generated, read_manifest, write_manifest
 from flappy.exercises.notebooks import (
     dumps,
@@ -48,7 +49,7 @@ from flappy.exercises.notebooks import (
     text_hash,
 )
 from flappy.exercises.strip import has_markers, strip_cell, without_lecturer_cells
-from flappy.exercises.sync import Written, discard, place, require_apart
+from flappy.exercises.sync import require_apart
 
 COURSE_ID = "flappy-bc"
 EXECUTE_TIMEOUT = 600  # seconds per cell; notebook 06 trains for about 30 s, its DAgger cell for about 50 s

@@ -35,13 +35,12 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from flappy import files
+from flappy.exercises.keep import Written, discard, place, state_of, unreadable
 from flappy.exercises.leaks import find_leaks
 from flappy.exercises.manifest import MANIFEST_NAME, Backups, Generated, backup_hint, read_manifest, write_manifest
 from flappy.exercises.notebooks import (
     STUDENT_FOLDER,
     file_hash,
-    read_notebook,
     reads_notebook,
     require_dir,
     require_lectures,
@@ -51,21 +50,6 @@ from flappy.exercises.strip import student_text
 
 REGENERATE = "`python -m flappy.exercises`"
 FORCE = "`python -m flappy.exercises --force`"
-
-
-@dataclass
-class Written:
-    """What :func:`write_student_copies` (or the nbgrader course's writer) did, file by file."""
-
-    written: list[Path] = field(default_factory=list)
-    removed: list[Path] = field(default_factory=list)
-    backups: list[tuple[Path, Path]] = field(default_factory=list)  # (the copy, where it was saved)
-    kept: list[Path] = field(default_factory=list)  # edited copies, left as they are
-    left_alone: list[Path] = field(default_factory=list)  # notebooks the tool did not generate
-    saved_meanwhile: list[Path] = field(default_factory=list)  # changed while the tool wrote: kept
-    unreadable: list[tuple[Path, str]] = field(default_factory=list)  # kept, but they cannot be opened
-    blocked: list[Path] = field(default_factory=list)  # a folder sits where a file should go
-    sources: list[Path] = field(default_factory=list)  # the nbgrader course: its source notebooks
 
 
 @dataclass
@@ -96,89 +80,6 @@ def require_apart(src_dir: Path, dst_dir: Path, name: str = "--dst") -> None:
     if dst.is_relative_to(src) and not dst.is_relative_to(default):
         raise ValueError(f"{name} {dst_dir.as_posix()} lies inside the lecture folder {src_dir.as_posix()}; the "
                          f"student copies go to {(src_dir / STUDENT_FOLDER).as_posix()} or a folder outside it")
-
-
-def _hash(target: Path) -> str | None:
-    """The file's hash; None when there is no file."""
-    return file_hash(target) if target.is_file() else None
-
-
-def _state(target: Path, expected_hash: str | None, entry: Generated | None) -> str:
-    """``missing``, ``folder`` (one is in the way), ``current``, ``generated`` (as last written), ``edited`` or
-    ``foreign`` (not listed)."""
-    if target.is_dir():
-        return "folder"
-    if not target.exists():
-        return "missing"
-    found = file_hash(target)
-    if found == expected_hash:
-        return "current"
-    if entry is not None and found == entry.copy_sha256:
-        return "generated"
-    return "edited" if entry is not None else "foreign"
-
-
-def unreadable(target: Path) -> str | None:
-    """Why ``target`` cannot be opened as a notebook, or None if it can."""
-    try:
-        read_notebook(target)
-    except (ValueError, OSError) as err:
-        return str(err)
-    return None
-
-
-def place(target: Path, text: str, entry: Generated | None, done: Written, backups: Backups, force: bool) -> bool:
-    """Write ``text`` to ``target`` unless that would lose someone's work; True if ``target`` now holds it.
-
-    What the tool last wrote (``entry``) is replaced; anything else is kept,
-    or with ``force`` saved by ``backups`` first. The file is hashed again
-    right before the atomic replace, so a save that lands meanwhile is kept.
-    """
-    expected = text_hash(text)
-    state = _state(target, expected, entry)
-    if state == "folder":
-        done.blocked.append(target)
-        return False
-    if state == "current":
-        return True
-    seen = _hash(target)
-    if state in ("edited", "foreign"):
-        if not force:
-            why = unreadable(target) if target.suffix == ".ipynb" and state == "edited" else None
-            if why is None:
-                done.kept.append(target)
-            else:
-                done.unreadable.append((target, why))
-            return False
-        done.backups.append((target, backups.save(target)))
-    if not files.write_text(target, text, unchanged=lambda: _hash(target) == seen):
-        done.saved_meanwhile.append(target)
-        return False
-    done.written.append(target)
-    return True
-
-
-def discard(target: Path, entry: Generated | None, done: Written, backups: Backups, force: bool) -> bool:
-    """Remove a file the tool wrote whose source is gone, keeping someone's work; True if it is gone."""
-    state = _state(target, None, entry)
-    if state == "foreign":
-        done.left_alone.append(target)
-        return False
-    if state == "folder":
-        done.blocked.append(target)
-        return False
-    seen = _hash(target)
-    if state == "edited":
-        if not force:
-            done.kept.append(target)
-            return False
-        done.backups.append((target, backups.save(target)))
-    if _hash(target) != seen:
-        done.saved_meanwhile.append(target)
-        return False
-    target.unlink()
-    done.removed.append(target)
-    return True
 
 
 def write_student_copies(
@@ -261,7 +162,7 @@ def check_student_copies(
             checked.problems.append(f"{path.as_posix()}: {err}")
             continue
         entry, expected = entries.get(path.name), text_hash(text)
-        state = _state(target, expected, entry)
+        state = state_of(target, expected, entry)
         replace = f"{FORCE} replaces it after saving it into {backup_hint(dst_dir)}"
         if state == "missing":
             checked.problems.append(f"{shown}: missing; run {REGENERATE} to write it")
@@ -298,7 +199,7 @@ def check_student_copies(
     for extra in sorted(dst_dir.glob("*.ipynb")) if dst_dir.is_dir() else []:
         if extra.name in names:
             continue
-        state = _state(extra, None, entries.get(extra.name))
+        state = state_of(extra, None, entries.get(extra.name))
         if state == "generated":
             checked.problems.append(
                 f"{extra.as_posix()}: extra, generated from {(src_dir / extra.name).as_posix()}, which is gone; "
