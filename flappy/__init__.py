@@ -34,8 +34,9 @@ if ENV_ID not in gym.registry:
     )
 
 # Imported on first use, so that `python -m flappy` and the tests of the core do
-# not pay for matplotlib and ipywidgets: fb.plots, fb.widgets, fb.checks, fb.exercises, fb.figures.
-_LAZY_MODULES = {"checks", "exercises", "figures", "plots", "widgets"}
+# not pay for matplotlib and ipywidgets: fb.plots, fb.widgets, fb.checks, fb.exercises, fb.figures,
+# and fb.controls (the committed measurements), fb.crashes (where an episode crashed).
+_LAZY_MODULES = {"checks", "controls", "crashes", "exercises", "figures", "plots", "widgets"}
 
 
 def __getattr__(name: str):

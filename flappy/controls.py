@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flappy import crashes
+from flappy import crashes, files
 from flappy.dagger import dagger
 from flappy.data import ACTION_CHUNK, demos_from_episodes, run_expert
 from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
@@ -218,11 +218,9 @@ def main(argv: list[str] | None = None) -> int:
         data["controls"][name] = measure(name)
         print(f"{name}: {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
         PATH.parent.mkdir(parents=True, exist_ok=True)
-        tmp = PATH.with_suffix(".tmp")
-        tmp.write_text(json.dumps(data, indent=1) + "\n", encoding="utf-8")
-        tmp.replace(PATH)
+        files.write_text(PATH, json.dumps(data, indent=1) + "\n")  # each control lands whole, as it finishes
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(files.run_tool("python -m flappy.controls", main))
