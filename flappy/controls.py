@@ -178,17 +178,30 @@ def where_share(runs: list[dict], where: str) -> tuple[int, int]:
     return hits, total
 
 
-def table(name: str, columns: tuple[str, ...] = ("wall",)) -> str:
-    """Control ``name`` as a small text table: per row the mean over seeds ± their std, each seed's
-    mean, and the crashes over all seeds (in the wall, into a pipe above or below, ...)."""
-    lines = []
-    for row, runs in rows(name).items():
+def table(name: str, only: str = "") -> str:
+    """Control ``name`` as a small text table, one line per row whose label contains ``only``: the mean
+    over seeds ± their std, each seed's mean, and the crashes over all seeds, in the wall and elsewhere."""
+    picked = {row: runs for row, runs in rows(name).items() if only in row}
+    width = max(len(row) for row in picked)
+    episodes = len(SEEDS) * EVAL_EPISODES
+    lines = [f"{'seeds ' + ', '.join(map(str, SEEDS)):<{width}}  {'mean ± std':<10}   {'each seed':<24}   "
+             f"crashes (wall) of {episodes}"]
+    for row, runs in picked.items():
         mean, std = spread(runs)
         seeds = " ".join(f"{run['mean']:4.0f}" for run in runs)
         total = sum(run["crashes"] for run in runs)
         wall = sum(run["crash_causes"]["between_gaps"] for run in runs)
-        lines.append(f"{row:<58} {mean:4.0f} ± {std:3.0f}   [{seeds}]   crashes {total:3d}, wall {wall:3d}")
+        lines.append(f"{row:<{width}}  {mean:4.0f} ± {std:3.0f}   {seeds}   {total:3d} ({wall:3d})")
     return "\n".join(lines)
+
+
+def sites(name: str, row: str) -> dict[str, int]:
+    """Where the crashes of one row happened, summed over seeds (keys of :func:`flappy.crashes.crash_table`)."""
+    total: dict[str, int] = {}
+    for run in rows(name)[row]:
+        for key, n in run["where"].items():
+            total[key] = total.get(key, 0) + n
+    return dict(sorted(total.items()))
 
 
 def main(argv: list[str] | None = None) -> int:

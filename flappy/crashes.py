@@ -104,3 +104,28 @@ def offset_at_commit(episodes: Iterable[Episode], pipe: int = 0) -> np.ndarray:
         (e.gaps[pipe].mean() - e.bird_y[t]) for e in episodes if e.length >= t and len(e.gaps) > pipe
     ]
     return np.asarray(offsets, dtype=np.float64)
+
+
+def pipe_margins(episode: Episode) -> tuple[np.ndarray, np.ndarray]:
+    """How close the bird came to the edge of an opening at each pipe it flew through, and the jump there.
+
+    Introduced in notebook 03. For each pipe whose 90 px collision zone the bird
+    crossed, the margin is ``GAP_HALF`` minus the largest distance from the
+    bird's centre to the nearest gap centre while in the zone (0 would touch
+    the edge); the jump is the distance from the previous pipe's upper gap (the
+    start height for pipe 0) to this one's.
+
+    Returns:
+        ``margins (P,)`` px and ``jumps (P,)`` px, for the pipes flown through.
+    """
+    t = np.arange(episode.length + 1)
+    zone = ph.overlapping_pipe_index(t)
+    margins, jumps = [], []
+    for k in np.unique(zone[zone >= 0]):
+        if episode.crash_cause is not None and k == zone[-1]:
+            continue  # the pipe it crashed at was not flown through
+        y = episode.bird_y[zone == k]
+        off = np.min(np.abs(y[:, None] - episode.gaps[k][None, :]), axis=1)
+        margins.append(ph.GAP_HALF - off.max())
+        jumps.append(abs(episode.gaps[k, 0] - (episode.gaps[k - 1, 0] if k > 0 else ph.START_Y)))
+    return np.asarray(margins, dtype=np.float64), np.asarray(jumps, dtype=np.float64)
