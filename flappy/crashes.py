@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from flappy import physics as ph
+from flappy.data import EXECUTE_STEPS
+from flappy.evaluate import predict
 from flappy.expert import COMMIT_DISTANCE
 from flappy.rollout import Episode
 
@@ -129,3 +131,34 @@ def pipe_margins(episode: Episode) -> tuple[np.ndarray, np.ndarray]:
         margins.append(ph.GAP_HALF - off.max())
         jumps.append(abs(episode.gaps[k, 0] - (episode.gaps[k - 1, 0] if k > 0 else ph.START_Y)))
     return np.asarray(margins, dtype=np.float64), np.asarray(jumps, dtype=np.float64)
+
+
+def hover_response(policy, gaps: tuple[float, float], dists: tuple[float, ...] = (0.6, 0.3, 0.2),
+                   offsets: tuple[float, ...] = (20.0, 5.0, 0.0, -5.0, -20.0)) -> np.ndarray:
+    """Where a policy steers a bird that is off the wall's centre, before a double pipe: ``(D, O)`` px.
+
+    Introduced in notebook 06. For a bird ``offsets[j]`` px above the wall's
+    centre of a double pipe with gap centres ``gaps`` (px), ``dists[i]`` away
+    (``dist_to_pipe``; the coin flips at 0.18), the 10th target of the
+    policy's chunk (the last one executed), in px above the wall's centre. A
+    row that follows the offsets back to 0 pulls the bird back to the
+    midpoint; a row steeper than the offsets pushes it further away.
+    """
+    upper, lower = gaps
+    centre = (upper + lower) / 2
+    states = np.array([[d, upper / ph.SCREEN_HEIGHT, lower / ph.SCREEN_HEIGHT, (centre - o) / ph.SCREEN_HEIGHT]
+                       for d in dists for o in offsets], dtype=np.float32)
+    targets = predict(policy, states)[:, EXECUTE_STEPS - 1] * ph.SCREEN_HEIGHT  # (D * O,) px, the 10th target
+    return (centre - targets).reshape(len(dists), len(offsets))
+
+
+def hover_table(policies: dict, gaps: tuple[float, float], dists: tuple[float, ...] = (0.6, 0.3, 0.2),
+                offsets: tuple[float, ...] = (20.0, 5.0, 0.0, -5.0, -20.0)) -> str:
+    """:func:`hover_response` of each named policy as a small text table, one line per distance."""
+    head = "bird above the wall's centre (px)".ljust(40) + " ".join(f"{o:+5.0f}" for o in offsets)
+    lines = [head]
+    for name, policy in policies.items():
+        response = hover_response(policy, gaps, dists, offsets)
+        lines += [f"{name}, dist {d:.1f}: it aims at".ljust(40) + " ".join(f"{v:+5.0f}" for v in row)
+                  for d, row in zip(dists, response)]
+    return "\n".join(lines)

@@ -54,17 +54,39 @@ def _stamp(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray,
     frame[rows[keep], cols[keep]] = color
 
 
+def _centre_rule(frame: np.ndarray, gaps: np.ndarray, t: int) -> None:
+    """Dashes where the collision rule puts each opening's edges for the bird's *centre* (gap ± 37.5 px).
+
+    The game draws openings 30 px taller than that (:data:`flappy.env.DRAWN_GAP_HALF`), so that the
+    drawn bird's body fits; a target between a dash and the drawn green edge still crashes.
+    """
+    for k, centres in enumerate(gaps):
+        if np.isnan(centres[0]):
+            continue
+        left = int(ph.pipe_x(k, t)) - ph.PIPE_HALF_WIDTH
+        cols = np.arange(max(left, 0), min(left + ph.PIPE_WIDTH, ph.SCREEN_WIDTH))
+        cols = cols[(cols - left) % 8 < 5]  # dashes of 5 px, gaps of 3
+        for centre in set(centres.tolist()):
+            for edge in (centre - ph.GAP_HALF, centre + ph.GAP_HALF):
+                row = int(round(edge))
+                if 0 <= row < frame.shape[0] - 1 and len(cols):
+                    frame[row : row + 2, cols] = _RING
+
+
 def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
     """The game's frame at step ``t`` with the plan drawn on it: ``(448, 800, 3)`` uint8.
 
     Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`). A
     policy's frame shows the chunk it is playing: the targets it will execute
     vermillion, those it will discard white, every dot ringed in black and
-    painted over the bird, so none hides under it. The expert's frame shows its
+    painted over the bird, so none hides under it. Black dashes across each
+    opening mark the collision rule for the bird's centre (:func:`_centre_rule`):
+    the green is drawn 15 px further out, for the bird's body. The expert's frame shows its
     next 20 targets in blue: the chunk a policy learns there. White: the last ``trail`` positions.
     """
     t = int(np.clip(t, 0, episode.length))
     frame = render_frame(float(episode.bird_y[t]), episode.gaps, t)
+    _centre_rule(frame, episode.gaps, t)
     past = np.arange(max(0, t - trail), t)
     _stamp(frame, ph.BIRD_X - ph.PIPE_SPEED * (t - past), episode.bird_y[past], _TRAIL, radius=2)
     if chunk_at(episode, t) is None:
@@ -90,7 +112,7 @@ def frame_caption(episode: Episode, t: int) -> str:
         plan = "blue: the expert's next 20 targets"
         if episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
             plan += ", committed to the " + ("upper" if episode.commitment[t] == 0 else "lower") + " gap"
-    return f"step {t}/{episode.length}, {end}. {plan}"
+    return f"step {t}/{episode.length}, {end}. {plan}. Dashes: where its centre must pass"
 
 
 def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -> Axes:
@@ -109,5 +131,5 @@ def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -
     else:
         headline = f"Step {t}"
     ax.set_title(headline)
-    ax.set_xlabel(wrap(frame_caption(episode, t), 80), loc="left")
+    ax.set_xlabel(wrap(frame_caption(episode, t), 66), loc="left")
     return ax
