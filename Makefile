@@ -20,7 +20,7 @@ BIN := $(VENV)/bin
 SETUP := setup
 endif
 
-.PHONY: setup lab test lint execute figures exercises course slides bench clean
+.PHONY: setup lab test lint execute figures controls exercises course slides bench clean
 
 setup: $(VENV)/.installed
 
@@ -66,6 +66,9 @@ execute: $(SETUP)        ## re-execute every lecture notebook in place, then ref
 
 figures: $(SETUP)        ## regenerate figures/
 	$(BIN)/python -m flappy.figures
+
+controls: $(SETUP)       ## re-measure measurements/controls.json: every control over training seeds 0-4 (~20 min)
+	TQDM_DISABLE=1 $(BIN)/python -m flappy.controls
 
 exercises: $(SETUP)      ## regenerate the student copies in notebooks/exercises/ (a student's edited copies are kept)
 	$(BIN)/python -m flappy.exercises

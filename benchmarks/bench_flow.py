@@ -1,4 +1,4 @@
-"""The two fixes of notebook 06 on this machine: flow matching and DAgger, timed.
+"""The two fixes of notebook 07 on this machine: flow matching and DAgger, timed.
 
     python benchmarks/bench_flow.py            # the README's figures
     python benchmarks/bench_flow.py --quick    # 3 flow epochs, 1 DAgger round, for a smoke run

@@ -17,6 +17,7 @@ retrains the cheapest control on seed 0 and fails if the file disagrees.
 | ``unimodal`` | demos from the expert that always takes the upper gap | 06 |
 | ``flow_data`` | flow matching on 10 or 50 demo episodes | 07 |
 | ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
+| ``methods`` | every method's recipe on both modes (the README's results table) | 07 |
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ import argparse
 import functools
 import json
 import sys
+import textwrap
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -38,7 +40,7 @@ from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
-from flappy.recipes import DEMO_EPISODES, EVAL_EPISODES, bc_recipe, flow_recipe
+from flappy.recipes import DEMO_EPISODES, EVAL_EPISODES, FLOW_DEMO_EPISODES, bc_recipe, dagger_recipe, flow_recipe
 from flappy.train import DEFAULT_BATCH_SIZE, DEFAULT_EPOCHS, train
 
 SEEDS = (0, 1, 2, 3, 4)
@@ -95,9 +97,9 @@ def chunk_control(seed: int) -> dict:
 
 DATA_RECIPES = {  # label: (demo episodes, epochs, batch size)
     "5 episodes": (5, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
-    "10 episodes (the recipe)": (DEMO_EPISODES, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
+    "10 episodes (recipe)": (DEMO_EPISODES, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
     "50 episodes": (50, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
-    "the notes' recipe (5 episodes, 30 epochs of 64)": (5, 30, 64),
+    "notes' recipe": (5, 30, 64),  # the lecture notes' homework: 5 episodes, 30 epochs of batch 64
 }
 
 
@@ -112,14 +114,15 @@ def data_control(seed: int) -> dict:
 
 def unimodal_control(seed: int) -> dict:
     policy = bc("hard", seed, expert=DeterministicExpert("hard"))
-    return {"hard, demos of the expert that always takes the upper gap": scored(policy, "hard")}
+    return {"hard, unimodal demos (always the upper gap)": scored(policy, "hard")}
 
 
 def flow_data_control(seed: int) -> dict:
     rows = {}
-    for episodes in (10, 50):
+    for episodes in (DEMO_EPISODES, FLOW_DEMO_EPISODES):
         run = flow_recipe("hard", demo_episodes=episodes, seed=seed, record=True)
-        rows[f"hard, flow matching on {episodes} episodes"] = summary(run.result)
+        label = f"hard, flow, {episodes} episodes" + (" (recipe)" if episodes == FLOW_DEMO_EPISODES else "")
+        rows[label] = summary(run.result)
     return rows
 
 
@@ -127,13 +130,25 @@ def dagger_control(seed: int) -> dict:
     start = bc_recipe("hard", seed=seed, eval_episodes=None)
     rows = {}
     for label, relabeler, relabel_demos in [
-        ("deterministic relabeller", "deterministic", True),
-        ("stochastic relabeller", "stochastic", True),
-        ("deterministic, the demos' own labels kept", "deterministic", False),
+        ("deterministic", "deterministic", True),
+        ("stochastic", "stochastic", True),
+        ("deterministic, demo labels kept", "deterministic", False),
     ]:
         run = dagger(start.policy, start.demos, relabeler, relabel_demos=relabel_demos, seed=seed)
         final = evaluate(run.policy, "hard", episodes=EVAL_EPISODES, seed=EVAL_SEED, record=True)
         rows[f"hard, DAgger, {label}"] = {**summary(final), "round_means": [round(m, 2) for m in run.means]}
+    return rows
+
+
+def methods_control(seed: int) -> dict:
+    rows = {}
+    for mode in MODES:
+        rows[f"{mode}, BC"] = summary(bc_recipe(mode, seed=seed, record=True).result)
+        rows[f"{mode}, flow matching"] = summary(flow_recipe(mode, seed=seed, record=True).result)
+        for relabeler in ("deterministic", "stochastic"):
+            run = dagger_recipe(mode, relabeler=relabeler, seed=seed)
+            final = evaluate(run.policy, mode, episodes=EVAL_EPISODES, seed=EVAL_SEED, record=True)
+            rows[f"{mode}, DAgger, {relabeler}"] = {**summary(final), "round_means": [round(m, 2) for m in run.means]}
     return rows
 
 
@@ -144,6 +159,7 @@ CONTROLS: dict[str, Callable[[int], dict]] = {
     "unimodal": unimodal_control,
     "flow_data": flow_data_control,
     "dagger": dagger_control,
+    "methods": methods_control,
 }
 
 
@@ -202,6 +218,12 @@ def sites(name: str, row: str) -> dict[str, int]:
         for key, n in run["where"].items():
             total[key] = total.get(key, 0) + n
     return dict(sorted(total.items()))
+
+
+def sites_text(name: str, row: str, width: int = 86) -> str:
+    """:func:`sites` as wrapped text: ``"pipe 0 wall 45, later double wall 191, ..."``."""
+    words = ", ".join(f"{site} {count}" for site, count in sites(name, row).items())
+    return textwrap.fill(f"{row}: {words}", width, subsequent_indent="    ")
 
 
 def main(argv: list[str] | None = None) -> int:

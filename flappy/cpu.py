@@ -1,6 +1,6 @@
 """Two public torch settings that make tiny nets fast on a laptop CPU.
 
-Introduced in notebook 04, used by :func:`flappy.train.train` and
+Introduced in notebook 05, used by :func:`flappy.train.train` and
 :func:`flappy.evaluate.evaluate`. Both are restored when the call ends, so a
 notebook's own torch settings are never changed behind its back.
 """

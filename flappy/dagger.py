@@ -227,7 +227,7 @@ def dagger(
         seed: seeds each round's training (``seed + k``) and the stochastic relabeller.
         eval_episodes, eval_seed: the evaluation after each round.
         progress: show training progress bars.
-        loss_fn: the loss of each round's training (notebook 06 passes the student's ``mse_loss``).
+        loss_fn: the loss of each round's training (notebook 07 passes the student's ``mse_loss``).
 
     Returns:
         :class:`DaggerResult` with the final policy and ``rounds + 1`` evaluations.

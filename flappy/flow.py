@@ -1,6 +1,6 @@
 """Flow matching: a generative policy that samples one chunk instead of averaging two.
 
-Introduced in notebook 06. MSE regression (notebook 04) predicts the mean of
+Introduced in notebook 07. MSE regression (notebook 05) predicts the mean of
 the expert's chunks at a state, and at a double-gap pipe that mean is the wall.
 A flow-matching policy learns a velocity field that carries Gaussian noise to
 the distribution of chunks, so a sample lands on one gap or the other.
@@ -29,7 +29,7 @@ from flappy.data import ACTION_CHUNK
 
 # Euler steps from noise to a chunk. One step returns x0 + v(x0, 0), which is
 # about the mean chunk: the MSE answer again. Measured on the recipe's hard-mode
-# policy (seed 0, notebook 06), 200 samples at the first commit state of each of
+# policy (seed 0, notebook 07), 200 samples at the first commit state of each of
 # 20 double pipes: 1 step puts 72% in the wall; 10 steps split 40% upper, 56%
 # lower, 3% in the wall. (On an earlier version of the task, 20 and 50 steps
 # changed that little at 2x and 5x the cost.)
@@ -201,7 +201,7 @@ def flow_matching_loss(
 
     Args:
         s_batch: ``(B, 4)`` states. a_batch: ``(B, 20)`` expert chunks in [0, 1].
-        pair: the function that makes ``(x_t, v_target)``; notebook 06 passes the student's.
+        pair: the function that makes ``(x_t, v_target)``; notebook 07 passes the student's.
 
     Returns:
         a scalar tensor with a gradient.

@@ -1,8 +1,8 @@
 """Losses: how far a policy's prediction is from the expert's chunk.
 
-Introduced in notebook 04. Every loss has the signature
+Introduced in notebook 05. Every loss has the signature
 ``loss_fn(policy, s_batch, a_batch) -> scalar tensor``, so one training loop
-(:func:`flappy.train.train`) serves them all; notebook 06's flow-matching
+(:func:`flappy.train.train`) serves them all; notebook 07's flow-matching
 loss lives with the rest of flow matching, in :mod:`flappy.flow`.
 """
 

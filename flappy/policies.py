@@ -1,6 +1,6 @@
 """Policies: networks that map a state to a chunk of future targets.
 
-Introduced in notebook 03. :class:`BCPolicy` is the reference answer of that
+Introduced in notebook 04. :class:`BCPolicy` is the reference answer of that
 notebook's exercises.
 """
 

@@ -1,6 +1,6 @@
 """The series' standard recipes: one call from nothing to a trained, evaluated policy.
 
-Introduced in notebook 04 (BC); the command line (``python -m flappy``), the
+Introduced in notebook 05 (BC); the command line (``python -m flappy``), the
 figures and the tests use the same recipes, so every number in the series comes
 from the same code.
 """
@@ -144,7 +144,7 @@ def flow_recipe(
         eval_episodes: evaluation episodes (seeded ``eval_seed + i``; the sampling
             noise is seeded ``eval_seed``); None skips it.
         record: keep the evaluation trajectories.
-        pair: the ``(x_t, v_target)`` function of the loss; notebook 06 passes the student's ``flow_pair``.
+        pair: the ``(x_t, v_target)`` function of the loss; notebook 07 passes the student's ``flow_pair``.
     """
     _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed)
     policy = FlowMatchingPolicy(steps=steps)

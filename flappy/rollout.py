@@ -1,7 +1,7 @@
 """Run many episodes in lockstep and record what happened in each.
 
 Introduced in notebook 02 (the expert's demonstrations) and used again in
-notebook 04 (evaluating a policy). :func:`rollout` steps every episode at once
+notebook 05 (evaluating a policy). :func:`rollout` steps every episode at once
 in a :class:`~flappy.vector_env.FlappyBirdVectorEnv`; a *controller* turns the batch of
 observations into one target per episode at every step.
 """

@@ -1,6 +1,6 @@
 """One training loop for every loss: minibatch gradient descent with Adam.
 
-Introduced in notebook 04, which shows this loop as it is. Each epoch shuffles
+Introduced in notebook 05, which shows this loop as it is. Each epoch shuffles
 the (state, chunk) pairs once and walks through them in minibatches; each
 minibatch is one call of the loss it is given, one ``backward()`` and one Adam
 step. The only extras are a progress bar and the two CPU settings of

@@ -178,7 +178,7 @@ _NOTE = "<span style='font-size: 18px'>{}</span>"
 def bimodal_mse_widget() -> W.VBox:
     """Move two modes of targets and their mixing weight: where do MSE's and L1's best guesses land?
 
-    Introduced in notebook 04. Opens on ``plot_mse_vs_l1()``: 60% of the targets at
+    Introduced in notebook 05. Opens on ``plot_mse_vs_l1()``: 60% of the targets at
     the upper gap, 40% at the lower one, 150 px apart; the mean (MSE's minimiser)
     lands in the wall between them, the median (L1's) in the upper gap. At a
     50/50 share the median lands in the wall too. The sliders move freely, never
@@ -214,7 +214,7 @@ def frame_png(frame: np.ndarray) -> bytes:
 def episode_player(episode: Episode, step: int | None = None, stride: int = 2, interval: int = 60) -> W.VBox:
     """Replay a recorded episode frame by frame, with the plan the bird is following drawn on it.
 
-    Introduced in notebook 05 (BC on hard, then the expert).
+    Introduced in notebook 06 (BC on hard, then the expert).
     A policy's frames show its current chunk (executed targets vermillion, discarded
     ones white, all ringed in black over the bird); the expert's show its next 20 targets in blue.
 

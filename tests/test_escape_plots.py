@@ -1,4 +1,4 @@
-"""Notebook 06's figures: each runs on small real data, returns its Axes, writes nothing; the shares add up."""
+"""Notebook 07's figures: each runs on small real data, returns its Axes, writes nothing; the shares add up."""
 
 from __future__ import annotations
 

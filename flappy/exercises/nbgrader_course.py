@@ -52,7 +52,7 @@ from flappy.exercises.strip import has_markers, strip_cell, without_lecturer_cel
 from flappy.exercises.sync import require_apart
 
 COURSE_ID = "flappy-bc"
-EXECUTE_TIMEOUT = 600  # seconds per cell; notebook 06 trains for about 30 s, its DAgger cell for about 50 s
+EXECUTE_TIMEOUT = 600  # seconds per cell; notebook 07 trains for about 30 s, its DAgger cell for about 50 s
 # Points of the autograded test of each checker, that is of each exercise it checks.
 POINTS = {
     "check_window_chunks": 2,  # 2.1 window_chunks
@@ -195,7 +195,7 @@ c.CourseDirectory.course_id = {COURSE_ID!r}
 c.CourseDirectory.root = HERE
 c.CourseDirectory.db_url = "sqlite:///" + os.path.join(HERE, "gradebook.db")
 
-# Whole notebooks run unattended: the slowest cell (DAgger, in 06) takes about a minute.
+# Whole notebooks run unattended: the slowest cell (DAgger, in 07) takes about a minute.
 c.ExecutePreprocessor.timeout = {EXECUTE_TIMEOUT}
 c.Execute.timeout = {EXECUTE_TIMEOUT}
 c.Execute.interrupt_on_timeout = True

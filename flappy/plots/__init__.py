@@ -6,7 +6,7 @@
 | :mod:`flappy.plots.task` | 01 | the screen at one step; easy against hard pipes |
 | :mod:`flappy.plots.controller` | 01 | the PD controller's step response |
 | :mod:`flappy.plots.chunking` | 03 | predict 20, execute 10, re-plan |
-| :mod:`flappy.plots.passages` | 02, 05, 06 | flights past a double pipe, cut out and drawn on one stage |
+| :mod:`flappy.plots.passages` | 02, 06, 07 | flights past a double pipe, cut out and drawn on one stage |
 | :mod:`flappy.plots.losses` | 04 | MSE's and L1's best constant guess; training curves |
 | :mod:`flappy.plots.trap` | 02, 05 | the expert's two branches, BC flying into the wall, crash causes |
 | :mod:`flappy.plots.frames` | 05 | the episode player's frames |

@@ -1,6 +1,6 @@
-"""Notebook 06's pictures of the way out: the branches a policy flies, DAgger's rounds, all methods side by side.
+"""Notebook 07's pictures of the way out: the branches a policy flies, DAgger's rounds, all methods side by side.
 
-Introduced in notebook 06.
+Introduced in notebook 07.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def passage_outcome(passage: dict) -> str:
 def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title: str | None = None) -> Axes:
     """A policy's flights through double-gap pipes, coloured by the gap the bird really went through.
 
-    Introduced in notebook 06; :func:`flappy.plots.trap.plot_expert_branches` for any
+    Introduced in notebook 07; :func:`flappy.plots.trap.plot_expert_branches` for any
     policy. Every double pipe of every episode is drawn at the same place; a
     flight that crashed into the wall between the gaps is red and ends in an x,
     other crashes at the pipe end in a black x.
@@ -104,7 +104,7 @@ def _escaped(means: list[float], bc_mean: float) -> bool:
 def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = None, ax: Axes | None = None) -> Axes:
     """The mean ± std episode length after every DAgger round, one curve per run; round 0 is BC.
 
-    Introduced in notebook 06. A run has escaped the trap when its last round
+    Introduced in notebook 07. A run has escaped the trap when its last round
     gets at least halfway from BC's mean to the 1000-step cap.
 
     Args:
@@ -150,7 +150,7 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
 def results_table(results: dict[str, dict[str, EvalResult]]) -> str:
     """A plain-text table of every method's evaluation: mean ± std length, success rate, crashes into the wall.
 
-    Introduced in notebook 06, to print the series' results side by side.
+    Introduced in notebook 07, to print the series' results side by side.
 
     Args:
         results: method -> difficulty -> :class:`~flappy.evaluate.EvalResult`.

@@ -1,6 +1,6 @@
-"""Notebook 06's picture of flow matching: many sampled chunks at one state, split between the gaps.
+"""Notebook 07's picture of flow matching: many sampled chunks at one state, split between the gaps.
 
-Introduced in notebook 06. The conventions are :mod:`flappy.plots.base`'s:
+Introduced in notebook 07. The conventions are :mod:`flappy.plots.base`'s:
 heights around a double pipe from its wall's centre, the upper gap in
 ``UPPER_COLOR``, the lower one in ``LOWER_COLOR``, BC in ``BC_COLOR``.
 """
@@ -37,7 +37,7 @@ END_WORDS = {"upper": "to the upper gap", "lower": "to the lower gap", "between"
 def commit_state(demos: Demos, index: int = 0) -> np.ndarray:
     """The ``index``-th state of :func:`flappy.data.commit_mask`: at a double pipe, just inside the commit distance.
 
-    Introduced in notebook 06: there the expert has just flipped its coin, so its
+    Introduced in notebook 07: there the expert has just flipped its coin, so its
     chunks split between the two gaps.
 
     Args:
@@ -100,7 +100,7 @@ def chunk_ends(state: np.ndarray, chunks: np.ndarray) -> np.ndarray:
 def sample_shares(policy: Policy, state: np.ndarray, num_samples: int = 200, seed: int = 0) -> dict[str, float]:
     """The share of a policy's samples at one double-gap state whose last target ends near each gap.
 
-    Introduced in notebook 06. BC answers the same every time, so its shares
+    Introduced in notebook 07. BC answers the same every time, so its shares
     are all 1 in one place (the wall); a flow policy splits like the expert.
 
     Args:
@@ -145,7 +145,7 @@ def plot_flow_samples(
 ) -> Axes:
     """Many sampled chunks of a policy at one double-gap state, coloured by the gap each one ends near.
 
-    Introduced in notebook 06. The thin lines are ``num_samples`` chunks of
+    Introduced in notebook 07. The thin lines are ``num_samples`` chunks of
     ``policy`` at ``state`` (a :func:`commit_state`), px from the pipe's wall,
     coloured by :func:`chunk_ends`. The bold outlined curves are the expert's two
     modes: its mean chunk to each gap over the commit states of ``demos`` at the

@@ -1,6 +1,6 @@
 """The episode player's frames: the game's picture at one step, with the plan on it.
 
-Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`);
+Introduced in notebook 06 (drawn by :func:`flappy.widgets.episode_player`);
 :func:`plot_frame` is the player's static picture, so that a reader of the
 committed notebook sees the same frame the widget opens on.
 """
@@ -76,7 +76,7 @@ def _centre_rule(frame: np.ndarray, gaps: np.ndarray, t: int) -> None:
 def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
     """The game's frame at step ``t`` with the plan drawn on it: ``(448, 800, 3)`` uint8.
 
-    Introduced in notebook 05 (drawn by :func:`flappy.widgets.episode_player`). A
+    Introduced in notebook 06 (drawn by :func:`flappy.widgets.episode_player`). A
     policy's frame shows the chunk it is playing: the targets it will execute
     vermillion, those it will discard white, every dot ringed in black and
     painted over the bird, so none hides under it. Black dashes across each
@@ -118,7 +118,7 @@ def frame_caption(episode: Episode, t: int) -> str:
 def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -> Axes:
     """The frame of :func:`episode_frame`: the static picture of the episode player.
 
-    Introduced in notebook 05. ``t=None`` picks :func:`default_step`, the frame the player opens on.
+    Introduced in notebook 06. ``t=None`` picks :func:`default_step`, the frame the player opens on.
     """
     ax = new_axes(ax, (10.0, 4.6))
     t = default_step(episode) if t is None else int(t)

@@ -1,6 +1,6 @@
-"""The figures of notebook 04, the MSE loss: where MSE's and L1's best guesses land, and how training goes.
+"""The figures of notebook 05, the MSE loss: where MSE's and L1's best guesses land, and how training goes.
 
-Introduced in notebook 04 (the first also drawn by :func:`flappy.widgets.bimodal_mse_widget`).
+Introduced in notebook 05 (the first also drawn by :func:`flappy.widgets.bimodal_mse_widget`).
 Targets and predictions are screen heights in px; two modes are the centres
 of a double pipe's openings (``MODES``), and :func:`flappy.plots.base.gap_place`
 names where a guess lands: one of the gaps, or the wall between them.
@@ -82,7 +82,7 @@ def plot_mse_vs_l1(
 ) -> Axes:
     """MSE and L1 loss of one constant prediction ``p`` over a set of targets, and their minimisers.
 
-    Introduced in notebook 04. ``MSE(p) = mean (a - p)^2`` is smallest at the mean,
+    Introduced in notebook 05. ``MSE(p) = mean (a - p)^2`` is smallest at the mean,
     ``L1(p) = mean |a - p|`` at the median; each curve is scaled to its largest value
     in view. With two modes, the mean lands between them; the title says where
     each minimiser lands (:func:`gap_place`): at a 50/50 split the median is in
@@ -177,7 +177,7 @@ def _training_title(histories: dict[str, History]) -> str:
 def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) -> Axes:
     """The mean training loss of every epoch, one curve per run, on a log scale.
 
-    Introduced in notebook 04. The title says how the curves go (:func:`loss_shape`);
+    Introduced in notebook 05. The title says how the curves go (:func:`loss_shape`);
     for an ``"easy"`` and a ``"hard"`` run that both plateau, with hard ending no
     higher, it says that the loss gives no warning of hard mode's crashes.
 

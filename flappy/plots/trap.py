@@ -161,7 +161,7 @@ def coin_flips(demos: Demos) -> tuple[int, int]:
 def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | None = None) -> Axes:
     """Where the chunks lead from the commit states: the expert's two modes, BC's one answer.
 
-    Introduced in notebook 02 (the expert) and notebook 05 (with BC). A horizontal
+    Introduced in notebook 02 (the expert) and notebook 06 (with BC). A horizontal
     histogram, so its vertical axis is the picture's: where the chunk after each
     state of :func:`flappy.data.commit_mask` ends (its last target), from the
     wall's centre, in 10 px bins for both; the title gives the shares in each
@@ -204,7 +204,7 @@ def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | N
 def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes | None = None) -> Axes:
     """BC's 20-step chunk at one commit state against the expert's chunks at nearly that state.
 
-    Introduced in notebook 05. The reference is the ``index``-th state of
+    Introduced in notebook 06. The reference is the ``index``-th state of
     :func:`flappy.data.commit_mask`; the expert's chunks are those from every
     commit state at the same distance to the pipe (one per double pipe), relative
     to their own wall, with the closest one of each branch in bold.
@@ -247,7 +247,7 @@ def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes 
 def plot_crash_causes(results: dict[str, EvalResult], ax: Axes | None = None) -> Axes:
     """How each run's episodes ended: a stacked bar per run, from ``EvalResult.crash_causes``.
 
-    Introduced in notebook 05. Outcomes that no run had are left out.
+    Introduced in notebook 06. Outcomes that no run had are left out.
 
     Args:
         results: name -> :class:`~flappy.evaluate.EvalResult`, drawn top to bottom.
