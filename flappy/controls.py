@@ -13,7 +13,7 @@ retrains the cheapest control on seed 0 and fails if the file disagrees.
 |---|---|---|
 | ``execute`` | executing 1, 5, 10 or 20 of the 20 predicted targets | 03 |
 | ``chunk`` | predicting k targets and executing k / 2 (k = 1: single-step BC) | 03 |
-| ``data`` | 5, 10 or 50 demo episodes, and the notes' recipe (5 episodes, 30 epochs of 64) | 06 |
+| ``data`` | 5, 10 or 50 demo episodes, 10 trained as long as 50, the notes' recipe (5 episodes, 30 epochs of 64) | 05, 06 |
 | ``unimodal`` | demos from the expert that always takes the upper gap | 06 |
 | ``flow_data`` | flow matching on 10 or 50 demo episodes | 07 |
 | ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
@@ -99,6 +99,7 @@ DATA_RECIPES = {  # label: (demo episodes, epochs, batch size)
     "5 episodes": (5, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
     "10 episodes (recipe)": (DEMO_EPISODES, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
     "50 episodes": (50, DEFAULT_EPOCHS, DEFAULT_BATCH_SIZE),
+    "10 episodes, 75 epochs": (DEMO_EPISODES, 75, DEFAULT_BATCH_SIZE),  # the 50 episodes' number of steps
     "notes' recipe": (5, 30, 64),  # the lecture notes' homework: 5 episodes, 30 epochs of batch 64
 }
 

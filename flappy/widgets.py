@@ -181,7 +181,7 @@ def bimodal_mse_widget() -> W.VBox:
     Introduced in notebook 05. Opens on ``plot_mse_vs_l1()``: 60% of the targets at
     the upper gap, 40% at the lower one, 150 px apart; the mean (MSE's minimiser)
     lands in the wall between them, the median (L1's) in the upper gap. At a
-    50/50 share the median lands in the wall too. The sliders move freely, never
+    50/50 share every height between the modes ties for L1 (the title says so). The sliders move freely, never
     each other: the two modes may come close, overlap or swap, and the title says
     where the mean and the median land then (gaps named by height).
 

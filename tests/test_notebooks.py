@@ -35,7 +35,8 @@ def test_every_exercise_is_followed_by_its_check(path):
 def test_opens_with_what_you_will_learn_and_closes_with_a_summary(path):
     nb = nbformat.read(path, as_version=4)
     assert "**You will learn**" in nb.cells[0].source
-    assert "## Summary" in nb.cells[-1].source
+    shown = [cell for cell in nb.cells if cell.metadata.get("slideshow", {}).get("slide_type") != "notes"]
+    assert "## Summary" in shown[-1].source, "the last cell a student sees is the summary (notes may follow)"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS + sorted(NOTEBOOKS[0].parent.glob("exercises/*.ipynb")),

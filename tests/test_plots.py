@@ -205,7 +205,7 @@ def test_training_curves_title_follows_the_curves():
 @pytest.mark.parametrize("weight, title", [
     (0.6, "MSE's best guess lands in the wall; L1's picks the upper gap"),
     (0.4, "MSE's best guess lands in the wall; L1's picks the lower gap"),
-    (0.5, "At a 50/50 split both land in the wall"),
+    (0.5, "At a 50/50 split MSE lands in the wall; for L1 every height between the clusters ties"),
     (1.0, "Both MSE's and L1's best guesses land in the upper gap"),
 ])
 def test_mse_vs_l1_title_tests_where_the_mean_and_the_median_land(weight, title):
@@ -335,7 +335,9 @@ def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
             title = losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title()
             plt.close("all")
             first = title.split("\n")[0]
-            if mean == median:
+            if mean == median == "the wall" and "split" in first:
+                assert first.endswith("for L1 every height between the clusters ties"), title  # L1 has no one minimum
+            elif mean == median:
                 assert first.endswith(f"both land in {mean}") or first.endswith(f"guesses land in {mean}"), title
             else:
                 mse, l1 = first.split(";") if ";" in first else first.split(",")

@@ -66,7 +66,8 @@ def _where_they_land(targets: np.ndarray, mean: float, median: float, lo: float,
     if at_mean == at_median == "the wall":
         upper = float(np.mean(np.abs(targets - lo) < np.abs(targets - hi)))
         if abs(upper - 0.5) < 0.05:
-            return f"At a {100 * upper:.0f}/{100 * (1 - upper):.0f} split both land in the wall"
+            return (f"At a {100 * upper:.0f}/{100 * (1 - upper):.0f} split MSE lands in the wall; for L1 every height "
+                "between the clusters ties")
         return "Both MSE's and L1's best guesses land in the wall"
     if at_mean == at_median:
         return f"Both MSE's and L1's best guesses land in {at_mean}"
@@ -85,8 +86,8 @@ def plot_mse_vs_l1(
     Introduced in notebook 05. ``MSE(p) = mean (a - p)^2`` is smallest at the mean,
     ``L1(p) = mean |a - p|`` at the median; each curve is scaled to its largest value
     in view. With two modes, the mean lands between them; the title says where
-    each minimiser lands (:func:`gap_place`): at a 50/50 split the median is in
-    the wall too.
+    each minimiser lands (:func:`gap_place`): at an exact 50/50 split every height
+    between the two clusters minimises L1 (``np.median`` returns their midpoint, in the wall).
 
     Args:
         targets: ``(N,)`` targets in px; by default ``bimodal_targets()``, 60% at the
