@@ -27,3 +27,13 @@ import sys  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+
+
+@pytest.fixture(autouse=True)
+def fresh_hint_levels():
+    """Each test starts as a new kernel does: `fb.checks.hint(name)` at level 1 for every exercise."""
+    from flappy.checks import hints
+
+    hints._SHOWN.clear()
+    yield
+    hints._SHOWN.clear()

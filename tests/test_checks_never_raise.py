@@ -6,6 +6,7 @@ from __future__ import annotations
 import inspect
 import re
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -190,3 +191,59 @@ def test_every_checker_names_an_existing_hint():
         message = check(stub).message
         name = re.search(r'hint\("(\w+)"\)', message)[1]
         assert checks.hint(name).text
+
+
+def test_each_call_of_hint_steps_up_one_level_and_stays_at_the_last():
+    levels = [checks.hint("mse_loss").level for _ in range(4)]
+    assert levels == [1, 2, 3, 3]
+    assert checks.hint("window_chunks").level == 1, "each exercise counts on its own"
+    assert checks.hint("window_chunks", 3).level == 3
+    assert checks.hint("flow_pair", 1).level == 1 and checks.hint("flow_pair").level == 2
+
+
+def test_a_wrong_call_of_a_checker_says_how_to_call_it():
+    for check, usage in [(checks.check_window_chunks, "check_window_chunks(window_chunks)"),
+                         (checks.check_trap_answers, "check_trap_answers(trap_answers)"),
+                         (checks.check_bc_policy, "check_bc_policy(BCPolicy)")]:
+        result = check()
+        assert result.status == "not_attempted" and f"`fb.checks.{usage}`" in result.message, result
+        assert "called with nothing" in result.message
+    two = checks.check_mse_loss(flappy.mse_loss, flappy.mse_loss)
+    assert two.status == "not_attempted" and "called with 2 arguments" in two.message, two
+
+
+def test_code_that_never_returns_is_stopped_after_the_time_limit(monkeypatch):
+    from flappy.checks import result as verdict
+
+    monkeypatch.setattr(verdict, "TIME_LIMIT", 0.5)
+
+    def forever(targets):
+        while True:
+            pass
+
+    started = time.perf_counter()
+    stopped = checks.check_mse_minimiser(forever)
+    assert time.perf_counter() - started < 5
+    assert stopped.status == "incorrect" and "was stopped after 0.5 s" in stopped.message, stopped
+    assert "`best_constant(targets)`" in stopped.message and "loop" in stopped.message
+    assert checks.check_mse_minimiser(lambda targets: float(np.mean(targets))).correct, "the alarm is gone"
+
+
+def test_off_the_main_thread_a_check_waits_at_most_the_time_limit(monkeypatch):
+    import threading
+
+    from flappy.checks import result as verdict
+
+    monkeypatch.setattr(verdict, "TIME_LIMIT", 0.5)
+    got = []
+
+    def slow(targets):
+        time.sleep(3)
+        return float(np.mean(targets))
+
+    worker = threading.Thread(target=lambda: got.extend([checks.check_mse_minimiser(slow),
+                                                         checks.check_mse_minimiser(np.mean)]))
+    worker.start()
+    worker.join(10)
+    assert got[0].status == "incorrect" and "still running" in got[0].message, got[0]
+    assert got[1].correct

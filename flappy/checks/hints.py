@@ -1,7 +1,8 @@
 """Hints: a nudge per exercise, one call away, never the answer itself.
 
-``hint("bc_policy_init")`` gives the first hint, ``hint("bc_policy_init", 2)``
-the next, more specific one. Every hint points at an idea or a tool; none
+``hint("bc_policy_init")`` gives the first hint; called again, the next, more
+specific one, and so on up to the last; ``hint("bc_policy_init", 2)`` asks for a
+level directly (and the next call without a level goes on from there). Every hint points at an idea or a tool; none
 contains the solution's code.
 """
 
@@ -70,6 +71,7 @@ HINTS: dict[str, tuple[str, ...]] = {
 }
 HINTS["bc_policy"] = HINTS["bc_policy_init"] + HINTS["bc_policy_forward"]  # both regions, in order
 _ALIASES = {"best_constant": "mse_minimiser", "bcpolicy": "bc_policy"}
+_SHOWN: dict[str, int] = {}  # exercise -> the last level shown in this session (kernel)
 
 
 @dataclass(frozen=True, repr=False)
@@ -96,13 +98,14 @@ class Hint:
         return f"\U0001f4a1 {self}"
 
 
-def hint(name: Any, level: int = 1) -> Hint:
-    """A nudge for an exercise, more specific at each ``level`` (from 1).
+def hint(name: Any, level: int | None = None) -> Hint:
+    """A nudge for an exercise, one level more specific at each call (from 1, up to the last).
 
     Args:
         name: the exercise, one of ``HINTS`` (``"window_chunks"``, ``"bc_policy_init"``, ...),
             or its checker (``hint(check_mse_loss)``).
-        level: 1 for the gentlest hint; past the last one, the last one, which then says how many there are.
+        level: a level to show (1 for the gentlest); by default one more than this exercise's last hint,
+            starting at 1. Past the last one: the last one, which then says how many there are.
 
     Returns:
         a :class:`Hint` that displays itself.
@@ -114,9 +117,12 @@ def hint(name: Any, level: int = 1) -> Hint:
     key = _ALIASES.get(key, key)
     if key not in HINTS:
         raise ValueError(f"no hints for {name!r}; the exercises are {', '.join(sorted(HINTS))}")
-    if not isinstance(level, int) or level < 1:
+    if level is None:
+        level = min(_SHOWN.get(key, 0) + 1, len(HINTS[key]))
+    if isinstance(level, bool) or not isinstance(level, int) or level < 1:
         raise ValueError(f"level counts from 1, got {level!r}")
     texts = HINTS[key]
+    _SHOWN[key] = min(level, len(texts))
     if level > len(texts):
         only = f"(There {'is' if len(texts) == 1 else 'are'} only {len(texts)} hint{'s' * (len(texts) != 1)} for " \
             f"{key}, not {level}; this is the last one.) "
