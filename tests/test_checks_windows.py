@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 from check_verdicts import standard_tests
 
@@ -125,3 +126,45 @@ def test_a_fixed_length_is_named_once_as_the_cause():
     message = checks.check_window_chunks(WRONG_WINDOWS["hard_coded_20"][0]).message
     assert "with `chunk=3` your windows hold 20 actions" in message.lower()
     assert "expected (6, 3)" not in message, "the shape is a symptom; the fixed 20 is the cause"
+
+
+def windows_keyword_only(actions, *, chunk=20):
+    return windows_ref(actions, chunk)
+
+
+def windows_float32_strides(actions, chunk=20):
+    actions = np.asarray(actions)
+    rows = len(actions) - chunk + 1
+    return np.lib.stride_tricks.as_strided(actions, shape=(max(rows, 0), chunk), strides=(4, 4)).copy()
+
+
+def windows_none_when_exact(actions, chunk=20):
+    if len(actions) <= chunk:
+        return np.zeros((0, chunk), dtype=np.float32)
+    return windows_ref(actions, chunk)
+
+
+def windows_needs_an_array(actions, chunk=20):
+    return np.lib.stride_tricks.sliding_window_view(actions.astype(np.float32), chunk).copy()
+
+
+AS_THE_LESSON_CALLS_IT = {
+    "keyword_only_chunk": (windows_keyword_only, "keyword-only"),
+    "float32_byte_strides": (windows_float32_strides, "4 bytes per action"),
+    "none_for_an_episode_exactly_chunk_long": (windows_none_when_exact, "exactly `chunk`"),
+}
+
+
+def test_answers_that_break_the_lessons_call_are_incorrect_with_their_cause():
+    for key, (answer, words) in AS_THE_LESSON_CALLS_IT.items():
+        result = checks.check_window_chunks(answer)
+        assert result.status == "incorrect" and words in result.message, (key, result)
+
+
+def test_the_keyword_only_answer_does_break_the_lesson():
+    with pytest.raises(TypeError, match="positional"):
+        flappy.collect_demos("easy", episodes=1, seed=0, window=windows_keyword_only)
+
+
+def test_an_answer_that_needs_an_array_is_still_right():
+    assert checks.check_window_chunks(windows_needs_an_array).correct

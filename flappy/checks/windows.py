@@ -148,6 +148,54 @@ def _diagnose(got: np.ndarray, actions: np.ndarray, chunk: int, where: str) -> N
     )
 
 
+def _check_as_the_lesson_calls_it(fn: Any) -> None:
+    """``fb.collect_demos`` calls ``window(episode.actions, chunk)``: positionally, on each episode's actions."""
+    episode = np.random.default_rng(8).random(30).astype(np.float32)
+    lesson = "`fb.collect_demos(..., window=window_chunks)` calls `window_chunks(episode.actions, 20)`"
+    try:
+        got = call(fn, episode.copy(), ACTION_CHUNK, what="`window_chunks(actions, 20)`")
+    except StudentRaised as err:
+        if not isinstance(err.error, TypeError):
+            raise
+        raise Incorrect(
+            f"{err.describe()} {lesson}, with `chunk` passed by position, as the second argument, and your "
+            "function accepts it only by name: `chunk` comes after a `*` (keyword-only), so notebook 02's "
+            "next cell would stop with this error. Take it as an ordinary argument: "
+            "`def window_chunks(actions, chunk=20):`."
+        ) from None
+    _diagnose(_as_array(got, f"For an episode of 30 steps called as {lesson},"), episode, ACTION_CHUNK,
+              f"For an episode of 30 steps called as {lesson},")
+
+    exact = np.arange(_CHUNK, dtype=np.float32)
+    where = f"For an episode of exactly `chunk` = {_CHUNK} steps, `actions = {fmt(exact)}`,"
+    got = _as_array(call(fn, exact.copy(), _CHUNK, what=f"`window_chunks(actions, {_CHUNK})`"), where)
+    if got.size == 0:
+        raise Incorrect(
+            f"{where} your function returned no window; expected one, {fmt(exact)}, shape (1, {_CHUNK}): the "
+            "whole episode is one full window (`T - chunk + 1` = 1). Keep the window that ends at the last "
+            "action: check `len(actions) < chunk`, not `<=`, for the case with no window."
+        )
+    _diagnose(got, exact, _CHUNK, where)
+
+    values = np.random.default_rng(9).random(12)  # float64, 8 bytes per action
+    for given, said in ((values.copy(), "float64 actions"), (values.tolist(), "actions given as a Python list")):
+        where = f"For {said} (12 steps, `chunk={_CHUNK}`),"
+        try:
+            got = _as_array(call(fn, given, _CHUNK, what=f"`window_chunks` on {said}"), where)
+        except StudentRaised:
+            continue  # a list is not what the lesson gives; raising on it is no wrong value
+        expected = _reference(values, _CHUNK)
+        if got.shape == expected.shape and np.allclose(got, expected, atol=1e-6):
+            continue
+        raise Incorrect(
+            f"{where} your windows are wrong: row 1 should be {fmt(expected[1])}, yours is "
+            f"{fmt(got[1]) if got.ndim == 2 and len(got) > 1 else shape_of(got)}. On float32 actions they are "
+            "right, so something in your function assumes 4 bytes per action, such as byte strides written "
+            "as numbers in `np.lib.stride_tricks.as_strided(..., strides=(4, 4))`. Slice instead "
+            "(`actions[t : t + chunk]`), or take the strides from the array, after `np.asarray(actions)`."
+        )
+
+
 @checker("window_chunks", "window_chunks")
 def check_window_chunks(fn: Any) -> str:
     """Check the student's ``window_chunks(actions, chunk=20) -> (T - chunk + 1, chunk)``."""
@@ -196,6 +244,8 @@ def check_window_chunks(fn: Any) -> str:
             f"{ACTION_CHUNK}, the chunk length the policy predicts."
         )
     _diagnose(got, episode, ACTION_CHUNK, where)
+
+    _check_as_the_lesson_calls_it(fn)
 
     short = np.arange(2, dtype=np.float32)
     note = ""
