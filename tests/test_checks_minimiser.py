@@ -8,6 +8,7 @@ import numpy as np
 import torch
 from check_verdicts import standard_tests
 
+import flappy
 from flappy import checks
 from flappy.checks.minimiser import OTHER, TARGETS
 
@@ -21,8 +22,13 @@ def mode(targets):
     return values[np.argmax(counts)]
 
 
-def grid_search(targets):
+def grid_search_on_0_1(targets):
     grid = np.linspace(0, 1, 1001)
+    return grid[np.argmin([np.mean((p - targets) ** 2) for p in grid])]
+
+
+def grid_search(targets):
+    grid = np.linspace(np.min(targets), np.max(targets), 2001)  # over the targets' own range
     return grid[np.argmin([np.mean((p - targets) ** 2) for p in grid])]
 
 
@@ -37,6 +43,7 @@ WRONG_CONSTANTS = {
     "list": (lambda a: [a.mean()], "one number"),
     "rounded_to_1_decimal": (lambda a: round(float(np.mean(a)), 1), "close, but do not round"),
     "rounded_to_2_decimals": (lambda a: round(float(np.mean(a)), 2), "rounded to 2 decimals"),
+    "grid_over_0_1": (grid_search_on_0_1, "only looks between 0 and 1"),
 }
 
 RIGHT_CONSTANTS = {
@@ -89,3 +96,10 @@ def test_the_result_displays_as_one_line():
     assert str(result).startswith("best_constant: incorrect.")
     assert "**best_constant: incorrect.**" in result._repr_markdown_()
     assert not result.correct and checks.check_mse_minimiser(np.mean).correct
+
+
+def test_a_grid_over_0_1_fails_where_notebook_04_uses_it():
+    targets = flappy.plots.losses.bimodal_targets()  # (400,) px, what notebook 04 passes next
+    assert grid_search_on_0_1(targets) == 1.0 and abs(grid_search(targets) - np.mean(targets)) < 0.2
+    message = checks.check_mse_minimiser(grid_search_on_0_1).message
+    assert "209" in message or "mean of these targets is 20" in message, message

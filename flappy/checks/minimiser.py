@@ -19,6 +19,8 @@ from flappy.checks.result import Incorrect, call, checker, fmt, kind
 TARGETS = np.array([0.2, 0.2, 0.8, 0.2, 0.25, 0.8, 0.2, 0.3, 0.8])
 # A second set, so that a number that fits the first by chance does not pass: mean 0.58.
 OTHER = np.array([0.9, 0.1, 0.9, 0.85, 0.9, 0.15, 0.95, 0.1, 0.85, 0.1])
+# Heights in px, as the lesson then calls it on (fb.plots.losses.bimodal_targets): mean 209.
+PIXELS = np.array([149.0, 151.0, 148.0, 299.0, 150.0, 301.0, 152.0, 298.0, 149.0, 290.0])
 _TOLERANCE = 2e-3  # a numerical search on a grid of 0.001 lands within this of the mean
 
 
@@ -60,8 +62,15 @@ def _as_number(result: Any, where: str) -> float:
 
 def _diagnose(value: float, targets: np.ndarray, where: str) -> None:
     mean = float(np.mean(targets))
-    if abs(value - mean) <= _TOLERANCE:
+    if abs(value - mean) <= _TOLERANCE * max(1.0, float(np.ptp(targets))):
         return
+    if targets.max() > 1 and 0 <= value <= 1:
+        raise Incorrect(
+            f"{where} your function returned {value:.4f}, while the mean of these targets is {mean:.2f}: it "
+            "only looks between 0 and 1 (a grid such as `np.linspace(0, 1, ...)`), which holds for targets "
+            "that are fractions of the screen but not for heights in px. The lesson calls it on px targets "
+            "next; solve for the minimiser instead of searching a fixed range."
+        )
     said = (
         f"{where} your function returned {value:.4f}, with mean squared error {_mse(value, targets):.4f}; "
         f"the best constant gets {_mse(mean, targets):.4f}"
@@ -106,8 +115,9 @@ def check_mse_minimiser(fn: Any) -> str:
     """Check the student's ``best_constant(targets) -> float``, the minimiser of the mean squared error."""
     if not callable(fn) or isinstance(fn, type):
         raise Incorrect(f"Pass your function itself, `check_mse_minimiser(best_constant)`; got {kind(fn)}.")
-    for targets in (TARGETS, OTHER):
-        where = f"For the targets {fmt(targets)}" if targets is TARGETS else "For a second set of 10 targets"
+    for targets in (TARGETS, OTHER, PIXELS):
+        where = {id(TARGETS): f"For the targets {fmt(targets)}", id(OTHER): "For a second set of 10 targets",
+                 id(PIXELS): f"For targets in px, {fmt(PIXELS, 0)}, as the lesson calls it next"}[id(targets)]
         where += ","
         given = targets.copy()
         value = _as_number(call(fn, given, what="`best_constant(targets)`"), where)
