@@ -4,6 +4,7 @@ changes its arguments is wrong; a no-op clamp of a Sigmoid policy's output is ri
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 import torch.nn.functional as F
 from check_verdicts import standard_tests
@@ -103,6 +104,12 @@ def loss_exits(policy, s, a):
     sys.exit("done")
 
 
+def loss_subtracts_in_place(policy, s_batch, a_batch):
+    pred = policy(s_batch)
+    pred -= a_batch
+    return (pred**2).mean()
+
+
 def loss_wrong_argument_order(policy, a_batch, s_batch):
     return F.mse_loss(policy(s_batch), a_batch)
 
@@ -119,10 +126,12 @@ WRONG_LOSSES.update({
     "sys_exit": (loss_exits, "SystemExit"),
     "raises_system_exit": (lambda p, s, a: (_ for _ in ()).throw(SystemExit(3)), "SystemExit"),
     "parameters_swapped": (loss_wrong_argument_order, "other than `s_batch`"),
+    "prediction_changed_in_place": (lambda p, s, a: p(s).sub_(a).pow(2).mean(), "in place (`prediction -="),
+    "subtracts_in_place": (loss_subtracts_in_place, "`loss.backward()` raises"),
+    "divides_by_the_states_size": (lambda p, s, a: (p(s) - a).pow(2).sum() / s.numel(), "`s_batch.numel()`"),
 })
 RIGHT_LOSSES.update({
     "clamped_prediction": lambda p, s, a: F.mse_loss(p(s).clamp(0, 1), a),
-    "prediction_changed_in_place": lambda p, s, a: p(s).sub_(a).pow(2).mean(),
     "float64_inside": lambda p, s, a: ((p(s).double() - a.double()) ** 2).mean().float(),
     "keyword_reduction_mean": lambda p, s, a: F.mse_loss(input=p(s), target=a, reduction="mean"),
 })
@@ -141,3 +150,9 @@ def test_numpy_results_are_not_blamed_on_item():
     for key in ("detach_numpy_inside", "detach_numpy_result"):
         message = checks.check_mse_loss(WRONG_LOSSES[key][0]).message
         assert ".item()" not in message and "`.numpy()`" in message, message
+
+
+def test_the_in_place_loss_does_crash_the_lessons_training():
+    demos = flappy.collect_demos("easy", episodes=1, seed=0)
+    with pytest.raises(RuntimeError, match="inplace"):
+        flappy.train(flappy.BCPolicy(hidden=16), loss_subtracts_in_place, demos, epochs=1, progress=False)

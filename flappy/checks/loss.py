@@ -16,6 +16,7 @@ import torch
 
 from flappy.checks.loss_probe import Case, Probe
 from flappy.checks.result import Incorrect, StudentRaised, call, checker, kind, shape_of
+from flappy.policies import BCPolicy
 
 _MEAN = "the mean of the squared errors over the batch and the chunk"
 
@@ -42,6 +43,12 @@ def _mistakes(case: Case) -> list[tuple[float, str]]:
         (case.p[:, None, :] - case.a.double()[None, :, :]).pow(2).mean()
     )  # every prediction vs every target
     fixed = [] if chunk == 20 else [(float(d.pow(2).sum() / (batch * 20)), _FIXED_CHUNK)]
+    fixed.append((
+        float(d.pow(2).sum() / case.s.numel()),
+        f"divides the summed squared errors by the number of values in the states, `s_batch.numel()` = "
+        f"{case.s.numel()} ({batch} states x {case.s.shape[1]} numbers), instead of the number of errors, "
+        f"`a_batch.numel()` = {batch * chunk}. Let `.mean()` count the squared errors themselves",
+    ))
     huber = float(torch.where(d.abs() < 1, 0.5 * d.pow(2), d.abs() - 0.5).mean())
     return fixed + [
         (
@@ -228,12 +235,48 @@ _STATES_VS_ACTIONS = (
 )
 
 
+_IN_PLACE = (
+    "changes the policy's prediction in place (`prediction -= a_batch`, `.sub_(...)`, `prediction[...] = "
+    "...`): `BCPolicy` ends with a Sigmoid, whose gradient is computed from its output, so once that output "
+    "is overwritten `loss.backward()` raises, and `fb.train` would stop at its first step. Compute a new "
+    "tensor instead: `diff = policy(s_batch) - a_batch`"
+)
+
+
+def _check_with_the_lessons_policy(fn: Callable[..., Any]) -> None:
+    """The lesson trains a ``BCPolicy``: the loss must give its MSE, and ``backward()`` must run through it."""
+    generator = torch.Generator().manual_seed(15)
+    s = torch.randn(6, 4, generator=generator)  # (6, 4)
+    a = torch.rand(6, 20, generator=generator)  # (6, 20)
+    policy = BCPolicy(hidden=16)
+    where = "With the lesson's `BCPolicy` (a Sigmoid at the end) and a batch of 6 states,"
+    loss = call(fn, policy, s.clone(), a.clone(), what="`mse_loss(BCPolicy(), s_batch, a_batch)`")
+    with torch.no_grad():
+        expected = float(torch.nn.functional.mse_loss(policy(s), a))
+    if not isinstance(loss, torch.Tensor) or loss.ndim != 0:
+        raise Incorrect(f"{where} your loss returned {kind(loss)} of shape {shape_of(loss)}; expected one "
+                        "scalar tensor.")
+    value = float(loss.detach())
+    if not np.isclose(value, expected, rtol=1e-4, atol=1e-7):
+        raise Incorrect(f"{where} your loss is {value:.4f}; {_MEAN} is {expected:.4f}.")
+    policy.zero_grad(set_to_none=True)
+    try:
+        call(loss.backward, what="`loss.backward()`")
+    except StudentRaised as err:
+        if "inplace" in err.text or "in-place" in err.text:
+            raise Incorrect(f"{where} {err.describe()} Your loss {_IN_PLACE}.") from None
+        raise
+    if any(p.grad is None for p in policy.parameters()):
+        raise Incorrect(f"{where} `loss.backward()` leaves some of the policy's layers without a gradient: "
+                        "compute the loss from `policy(s_batch)` itself.")
+
+
 @checker("mse_loss", "mse_loss")
 def check_mse_loss(fn: Any) -> str:
     """Check the student's ``mse_loss(policy, s_batch, a_batch) -> scalar tensor``."""
     if not callable(fn) or isinstance(fn, type):
         raise Incorrect(f"Pass your function itself, `check_mse_loss(mse_loss)`; got {kind(fn)}.")
-    main = Case(batch=5, state_dim=4, chunk=20, seed=11)
+    main = Case(batch=6, state_dim=4, chunk=20, seed=11)  # 24 state values, 20 steps, 120 errors: all apart
     try:
         loss, probe, warned = main.run(fn)
     except StudentRaised as err:
@@ -254,9 +297,10 @@ def check_mse_loss(fn: Any) -> str:
         raise Incorrect(_STATES_VS_ACTIONS)
     _check_gradient(_check_value(loss, probe, warned, main, fn), probe, main)
     direct = probe.forward_called_directly
-    single = Case(batch=5, state_dim=4, chunk=1, seed=12)  # (B, 1) shapes: where a stray squeeze broadcasts
+    single = Case(batch=6, state_dim=4, chunk=1, seed=12)  # (B, 1) shapes: where a stray squeeze broadcasts
     loss, probe, warned = single.run(fn)
     _check_gradient(_check_value(loss, probe, warned, single), probe, single)
+    _check_with_the_lessons_policy(fn)
     note = (
         " One thing to know: your loss calls `policy.forward(s_batch)` directly. Call the module itself, "
         "`policy(s_batch)`: the call runs PyTorch's bookkeeping (hooks) around `forward`, which calling "
