@@ -31,6 +31,14 @@ RIGHT_TRAP = {
     "fraction_exact": ({"a": "B", "b": 225 / 448, "c": "C"},),
     "tuple": (("B", "225", "C"),),
     "numpy_number": ({"a": "B", "b": __import__("numpy").float32(225), "c": "C"},),
+    # as students write them: a letter with its reason around it, a number with its unit and reason
+    "letter_dash_reason": ({"a": "B - two modes", "b": 225, "c": "C"},),
+    "letter_then_bracket": ({"a": "B", "b": 225, "c": "C (into the wall)"},),
+    "number_unit_and_reason": ({"a": "B", "b": "225 px, the mean of 150 and 300", "c": "C"},),
+    "reason_first_then_px": ({"a": "B", "b": "the mean of 150 and 300, so 225px", "c": "C"},),
+    "number_then_reason": ({"a": "B", "b": "225, the mean of 150 and 300", "c": "C"},),
+    "sentence_naming_the_letter": ({"a": "I think it is B", "b": 225, "c": "Option C."},),
+    "all_written_out": ({"a": "B - two modes", "b": "225 px, the mean of 150 and 300", "c": "C (into the wall)"},),
 }
 WRONG_TRAP = {
     "deterministic_expert": ({"a": "A", "b": 225, "c": "C"}, "(a) A is wrong: The hard-mode expert's choice"),
@@ -46,6 +54,8 @@ WRONG_TRAP = {
     "through_the_lower": ({"a": "B", "b": 225, "c": "B"}, "inside the lower one"),
     "random_opening": ({"a": "B", "b": 225, "c": "D"}, "deterministic"),
     "all_wrong": ({"a": "A", "b": 150, "c": "D"}, "0 of your 3 answers are right"),
+    "wrong_with_its_reason": ({"a": "B - two modes", "b": "150 px, the upper opening", "c": "C"}, "centre of one"),
+    "wrong_letter_in_words": ({"a": "A (always the upper)", "b": 225, "c": "C"}, "(a) A is wrong"),
     "missing_key": ({"a": "B", "b": 225}, 'keys "a", "b" and "c"'),
     "two_values": (("B", 225), "got 2 values"),
     "raises": (lambda: 1 / 0, "ZeroDivisionError"),
@@ -83,6 +93,16 @@ def test_stubs_and_answers_in_the_wrong_form_are_not_attempted_never_wrong(key):
     assert "hint(" in result.message
 
 
+def test_every_unreadable_answer_is_named_at_once_with_the_wrong_ones():
+    result = checks.check_trap_answers({"a": "two modes", "b": "two hundred", "c": "<letter>"})
+    assert result.status == "not_attempted", result
+    assert "3 of your 3 answers cannot be read" in result.message
+    assert all(f"({q})" in result.message for q in "abc"), result
+    mixed = checks.check_trap_answers({"a": "the expert", "b": 150, "c": "D"})
+    assert mixed.status == "not_attempted" and "(a)" in mixed.message, mixed
+    assert "(b) 150 px is wrong" in mixed.message and "(c) D is wrong" in mixed.message, mixed
+
+
 def test_every_wrong_answer_is_named_not_only_the_first():
     message = checks.check_trap_answers({"a": "A", "b": 150, "c": "D"}).message
     assert "(a) A is wrong" in message and "(b) 150 px is wrong" in message and "(c) D is wrong" in message
@@ -116,6 +136,18 @@ def test_a_reflection_is_shown_next_to_the_model_answer_with_no_verdict(key):
 def test_an_empty_or_placeholder_reflection_is_not_attempted(text):
     result = checks.reflection(text)
     assert isinstance(result, checks.CheckResult) and result.status == "not_attempted", result
+
+
+@pytest.mark.parametrize("text", [
+    "Your answer here. (Exercise 5.2: why MSE-trained BC fails) From one state the expert goes to either opening.",
+    "\n# YOUR CODE HERE\nraise NotImplementedError() The expert is bimodal, MSE averages it into the wall.\n",
+    "**Your answer here.** (Exercise 5.2: why) Two modes, their mean is the wall.",
+])
+def test_a_reflection_typed_after_the_placeholder_counts(text):
+    shown = checks.reflection(text)
+    assert isinstance(shown, Reflection), shown
+    assert "answer here" not in shown.text.lower() and "notimplemented" not in shown.text.lower()
+    assert len(shown.text.split()) >= 5
 
 
 def test_the_writeup_checker_is_gone():

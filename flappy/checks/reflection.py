@@ -26,7 +26,15 @@ IDEAS = (
     "what the loss does with it: MSE predicts their average, the conditional mean",
     "what that does to the bird: the average lies in the wall between the openings, so it crashes",
 )
-_PLACEHOLDER = re.compile(r"your answer here|notimplementederror|### (begin|end) solution", re.IGNORECASE)
+# What a stub puts in the cell (the student copy's and nbgrader's), removed wherever it stands: a student
+# often types right after it, on the same line.
+_PLACEHOLDER = re.compile(
+    r"\**your answer here\.?\**\s*(?:\(exercise[^)]*\))?\.?"
+    r"|#\s*your code here"
+    r"|raise\s+notimplementederror\s*\([^)]*\)|raise\s+notimplementederror"
+    r"|^\s*### (?:begin|end) solution.*$",
+    re.IGNORECASE | re.MULTILINE,
+)
 
 
 @dataclass(frozen=True, repr=False)
@@ -76,7 +84,7 @@ def reflection(text: Any = None) -> Reflection | CheckResult:
             return _not_attempted(
                 "Write your explanation as a string, `reflection = \"\"\"...\"\"\"`, then run this cell again."
             )
-        kept = [line.rstrip() for line in text.splitlines() if not _PLACEHOLDER.search(line)]
+        kept = [_PLACEHOLDER.sub("", line).strip() for line in text.splitlines()]
         shown = "\n".join(kept).strip()
         if len(re.findall(r"[^\W\d_]{2,}", shown)) < 3:
             return _not_attempted(

@@ -52,8 +52,15 @@ _FEEDBACK = {
 }
 _FEEDBACK[("c", "B")] = _FEEDBACK[("c", "A")].replace("upper one", "lower one")
 _EMPTY = (None, ..., "")
-_LETTER = re.compile(r"^\s*\(?\s*(?:option\s+|answer\s+)?([a-d])\s*(?:[).:,]|$)", re.IGNORECASE)
+# A letter however it is written around: "B", "b.", "(c)", "B) two modes", "B - two modes", "C (into the wall)",
+# "Option B", "answer: C"; then a capital letter standing alone anywhere ("I think B").
+_LETTER = re.compile(
+    r"^\s*(?:(?:option|answer|choice)\s*:?\s*)?[(\[]?\s*([a-d])\s*(?:[)\].:,;=(\u2013\u2014-]|$)", re.IGNORECASE
+)
+_CAPITAL_THEN_WORDS = re.compile(r"^\s*([A-D])\s+\S")
+_ALONE = re.compile(r"(?<![\w'\u2019])([A-D])(?![\w'\u2019])")
 _NUMBER = re.compile(r"[-+]?(?:\d+(?:\.\d*)?|\.\d+)(?:e[-+]?\d+)?", re.IGNORECASE)
+_PX = re.compile(r"([-+]?(?:\d+(?:\.\d*)?|\.\d+))\s*(?:px|pixels?)\b", re.IGNORECASE)
 
 
 def _answers(args: tuple[Any, ...]) -> dict[str, Any]:
@@ -79,36 +86,50 @@ def _answers(args: tuple[Any, ...]) -> dict[str, Any]:
     return dict(zip("abc", args))
 
 
-def _letter(question: str, answer: Any) -> str:
+def _letter(question: str, answer: Any) -> str | None:
+    """The letter the student chose for ``question``, however it is written around; None if there is none."""
     options = QUESTIONS[question]
-    if isinstance(answer, str):
-        match = _LETTER.match(answer)
+    if not isinstance(answer, str):
+        return None
+    for pattern in (_LETTER, _CAPITAL_THEN_WORDS):
+        match = pattern.match(answer)
         if match:
             return match[1].upper()
-        for letter, text in options.items():  # the option's own words, pasted
-            if answer.strip().lower().rstrip(".") == text.lower():
-                return letter
-    raise NotAttempted(  # a format to fix, not a wrong idea: no verdict on it
-        f"({question}): your answer is {kind(answer) if not isinstance(answer, str) else repr(answer[:30])}, not "
-        f"one of the letters {', '.join(options)}; answer with the letter alone, as a string such as \"A\"."
+    alone = set(_ALONE.findall(answer))
+    if len(alone) == 1:
+        return alone.pop()
+    text = answer.strip().lower().rstrip(".")
+    chosen = {letter for letter, option in options.items() if option.lower() in text}
+    return chosen.pop() if len(chosen) == 1 else None
+
+
+def _unread_letter(question: str, answer: Any) -> str:
+    shown = kind(answer) if not isinstance(answer, str) else repr(answer[:40])
+    return (
+        f"({question}) {shown} names none of the letters {', '.join(QUESTIONS[question])}; start it with the "
+        'letter you choose, such as "B"'
     )
 
 
-def _height(answer: Any) -> tuple[float, str]:
-    """The answer to (b) in px, and a note when it was given as a fraction of the screen height."""
+def _height(answer: Any) -> tuple[float | None, str]:
+    """The answer to (b) in px (None if no number can be read), and a note when it was a fraction of the screen."""
     value: float | None = None
     if isinstance(answer, (int, float)) and not isinstance(answer, bool):
         value = float(answer)
-    elif isinstance(answer, str) and len(_NUMBER.findall(answer)) == 1:
-        value = float(_NUMBER.findall(answer)[0])
+    elif isinstance(answer, str):
+        with_unit, numbers = _PX.findall(answer), _NUMBER.findall(answer)
+        if with_unit:  # "225 px, the mean of 150 and 300": the number the unit belongs to
+            value = float(with_unit[0])
+        elif numbers:  # "225, the mean of 150 and 300": the answer comes first, the reason after it
+            value = float(numbers[0])
     else:
         try:
             value = float(answer)  # numpy and torch scalars
         except (TypeError, ValueError, RuntimeError):
             value = None
     if value is None or value != value or value in (float("inf"), float("-inf")):
-        raise NotAttempted(f"(b): your answer is {kind(answer)}; give one number, the height in px, such as 100.")
-    if 0 < value <= 1 and not (isinstance(answer, str) and "px" in answer.lower()):
+        return None, ""
+    if 0 < value <= 1 and not (isinstance(answer, str) and _PX.search(answer)):
         return value * SCREEN, f" (you gave a fraction of the screen height: {value:g} x {SCREEN} px)"
     return value, ""
 
@@ -146,20 +167,39 @@ def _is_empty(value: Any) -> bool:
 
 @checker("trap_answers", "trap_answers")
 def check_trap_answers(*args: Any) -> str:
-    """Check the three answers of Exercise 5.1: ``check_trap_answers(trap_answers)`` or ``(a, b, c)``."""
+    """Check the three answers of Exercise 5.1: ``check_trap_answers(trap_answers)`` or ``(a, b, c)``.
+
+    Every answer is read and judged, and every problem is named at once: a format
+    to fix ("not attempted yet", no verdict on the idea) and a wrong idea alike.
+    """
     answers = _answers(args)
-    empty = [key for key, value in answers.items() if _is_empty(value)]
-    if empty:
+    unread: list[str] = []  # answers in a form that names no answer yet
+    letters: dict[str, str | None] = {}
+    for question in "ac":
+        if _is_empty(answers[question]):
+            unread.append(f"({question}) is still empty: give a letter")
+            letters[question] = None
+            continue
+        letters[question] = _letter(question, answers[question])
+        if letters[question] is None:
+            unread.append(_unread_letter(question, answers[question]))
+    px, note = (None, "") if _is_empty(answers["b"]) else _height(answers["b"])
+    if px is None:
+        unread.insert(1 if len(unread) and unread[0].startswith("(a)") else 0, (
+            "(b) is still empty: give a height in px, such as 100" if _is_empty(answers["b"]) else
+            f"(b) {kind(answers['b']) if not isinstance(answers['b'], str) else repr(answers['b'][:40])} holds "
+            "no number; give one number, the height in px, such as 100"
+        ))
+    feedback = {question: _FEEDBACK.get((question, letter)) for question, letter in letters.items() if letter}
+    if px is not None:
+        feedback["b"] = _height_feedback(px)
+    shown = {"a": letters["a"], "b": None if px is None else f"{px:g} px", "c": letters["c"]}
+    problems = [f"({q}) {shown[q]} is wrong: {feedback[q]}" for q in "abc" if feedback.get(q)]
+    if unread:
+        also = f" Of the answers that can be read: {' '.join(problems)}" if problems else ""
         raise NotAttempted(
-            f"Answer{'s' * (len(empty) > 1)} ({'), ('.join(empty)}) still empty: give a letter for (a) and (c) "
-            "and a height in px for (b)."
+            f"{len(unread)} of your 3 answers cannot be read yet: {'; '.join(unread)}.{also}"
         )
-    letters = {question: _letter(question, answers[question]) for question in "ac"}
-    px, note = _height(answers["b"])
-    feedback = {question: _FEEDBACK.get((question, letter)) for question, letter in letters.items()}
-    feedback["b"] = _height_feedback(px)
-    shown = {"a": letters["a"], "b": f"{px:g} px", "c": letters["c"]}
-    problems = [f"({q}) {shown[q]} is wrong: {feedback[q]}" for q in "abc" if feedback[q]]
     if problems:
         right = 3 - len(problems)
         raise Incorrect(f"{right} of your 3 answers {'is' if right == 1 else 'are'} right. " + " ".join(problems))
