@@ -175,3 +175,74 @@ class Hidden128Default(flappy.BCPolicy):
 
 def _bn_net(s, a, h):
     return nn.Sequential(nn.Linear(s, h), nn.BatchNorm1d(h), nn.Linear(h, h), nn.ReLU(), nn.Linear(h, a), nn.Sigmoid())
+
+
+# Answers whose outputs leave [0, 1], or stay in it only by accident: the contract is a Sigmoid's (0, 1).
+class ShiftedSigmoid(Separate):
+    def forward(self, state):
+        return torch.sigmoid(self.out(F.relu(self.fc2(F.relu(self.fc1(state)))))) - 0.5
+
+
+class SoftplusOutput(Separate):
+    def forward(self, state):
+        return F.softplus(self.out(F.relu(self.fc2(F.relu(self.fc1(state))))))
+
+
+class ClampOtherSlope(Separate):
+    def forward(self, state):
+        return torch.clamp(0.25 * self.out(F.relu(self.fc2(F.relu(self.fc1(state))))) + 0.5, 0, 1)
+
+
+class Pixels(Separate):
+    def forward(self, state):
+        return torch.sigmoid(self.out(F.relu(self.fc2(F.relu(self.fc1(state)))))) * 448
+
+
+class ScaledLogit(Separate):
+    """Right: a Sigmoid of a rescaled last layer is still a Sigmoid of a linear map."""
+
+    def forward(self, state):
+        return torch.sigmoid(2.0 * self.out(F.relu(self.fc2(F.relu(self.fc1(state))))))
+
+
+class DropoutAlwaysOn(Separate):
+    def forward(self, state):
+        h = F.dropout(F.relu(self.fc1(state)), 0.2)  # training=True whatever the mode
+        return torch.sigmoid(self.out(F.relu(self.fc2(h))))
+
+
+class LogOfState(Separate):
+    def forward(self, state):
+        return torch.sigmoid(self.out(F.relu(self.fc2(F.relu(self.fc1(torch.log(state)))))))
+
+
+class RawParameters(nn.Module):
+    """Layers as the student's own nn.Parameters: ``sizes`` says how many."""
+
+    def __init__(self, state_dim=4, action_dim=20, hidden=256, depth=3):
+        super().__init__()
+        sizes = [state_dim] + [hidden] * (depth - 1) + [action_dim]
+        self.weights = nn.ParameterList(nn.Parameter(torch.randn(a, b) / a**0.5) for a, b in zip(sizes, sizes[1:]))
+        self.biases = nn.ParameterList(nn.Parameter(torch.zeros(b)) for b in sizes[1:])
+
+    def forward(self, state):
+        x = state
+        for k, (w, b) in enumerate(zip(self.weights, self.biases)):
+            x = x @ w + b
+            x = torch.relu(x) if k < len(self.weights) - 1 else torch.sigmoid(x)
+        return x
+
+
+class RawOneHidden(RawParameters):
+    def __init__(self, state_dim=4, action_dim=20, hidden=256):
+        super().__init__(state_dim, action_dim, hidden, depth=2)
+
+
+class LazyFirst(nn.Module):
+    def __init__(self, state_dim=4, action_dim=20, hidden=256):
+        super().__init__()
+        self.net = nn.Sequential(nn.LazyLinear(hidden), nn.ReLU(), nn.Linear(hidden, hidden), nn.ReLU(),
+                                 nn.Linear(hidden, action_dim), nn.Sigmoid())
+
+    def forward(self, state):
+        return self.net(state)

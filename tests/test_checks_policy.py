@@ -228,3 +228,48 @@ def test_the_hints_start_from_what_the_student_writes():
     first = checks.hint("bc_policy_init").text
     assert "super" not in first, "the stub already calls it"
     assert "`self.net`" in first and "`nn.Sequential`" in first
+
+
+from policy_answers import (  # noqa: E402
+    ClampOtherSlope,
+    DropoutAlwaysOn,
+    LazyFirst,
+    LogOfState,
+    Pixels,
+    RawOneHidden,
+    RawParameters,
+    ScaledLogit,
+    ShiftedSigmoid,
+    SoftplusOutput,
+)
+
+# Each judged by what the lesson needs, each with the message that names its real cause.
+BY_THE_CONTRACT = {
+    "sigmoid_minus_half": (ShiftedSigmoid, "Sigmoid minus 0.5"),
+    "softplus_output": (SoftplusOutput, "Softplus"),
+    "clamp_with_its_own_slope": (ClampOtherSlope, "clamped"),
+    "outputs_in_px": (Pixels, "multiplied by 448"),
+    "raw_parameters_one_hidden_layer": (RawOneHidden, "two weight layers instead of three"),
+    "dropout_that_never_turns_off": (DropoutAlwaysOn, "`F.dropout(h, 0.2)`"),
+    "nan_outputs": (LogOfState, "NaN"),
+}
+
+
+@pytest.mark.parametrize("key", BY_THE_CONTRACT)
+def test_answers_that_break_the_lessons_contract_are_incorrect_for_their_real_cause(key):
+    answer, words = BY_THE_CONTRACT[key]
+    result = checks.check_bc_policy(answer)
+    assert result.status == "incorrect" and words in result.message, result
+    for other in ("linear", "depends on the other states"):
+        assert other not in result.message.replace("Linear", "").lower() or key == "raw_parameters_one_hidden_layer"
+
+
+@pytest.mark.parametrize("answer", [RawParameters, LazyFirst, ScaledLogit])
+def test_right_networks_built_any_way_are_correct(answer):
+    result = checks.check_bc_policy(answer)
+    assert result.status == "correct", result
+
+
+def test_the_shifted_sigmoid_does_leave_the_targets_range():
+    out = ShiftedSigmoid()(torch.randn(64, 4)).detach()
+    assert float(out.min()) < 0

@@ -16,7 +16,14 @@ from typing import Any
 
 from torch import nn
 
-from flappy.checks.policy_behaviour import check_behaviour, check_gradients, check_range, check_structure
+from flappy.checks.policy_behaviour import (
+    check_behaviour,
+    check_contract,
+    check_finite_and_fixed,
+    check_gradients,
+    check_range,
+    check_structure,
+)
 from flappy.checks.policy_build import (
     HIDDEN,
     STATE_DIM,
@@ -91,9 +98,11 @@ def check_bc_policy(cls: Any) -> str:
             "`BCPolicy()` works: build the layers from the arguments."
         ) from None
     redraw(policy)  # judge the architecture, not the initialisation: fb.train redraws the weights too
+    check_finite_and_fixed(policy)
     hidden = check_structure(policy)
     if hidden is None:
         check_range(policy)
+    check_contract(policy)
     check_behaviour(policy)
     check_gradients(policy)
     return (

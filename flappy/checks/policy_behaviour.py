@@ -35,9 +35,109 @@ _OUTPUT = {
     "Sigmoid twice": "never leave (0.5, 0.73): a Sigmoid applied twice. Apply it once, at the end",
     "ReLU then Sigmoid": "never go below 0.5: a ReLU right before the Sigmoid clips its input at 0. Put the "
     "Sigmoid directly after the last Linear",
+    "Softplus": "are a `Softplus` of the last Linear: never negative, but unbounded above (above 1 for large "
+    "inputs, before any training). The targets are in (0, 1): " + _SMOOTH,
+    "shifted Sigmoid": "are a Sigmoid minus 0.5, in (-0.5, 0.5): below 0 for about half the states, heights "
+    "above the screen. `fb.train` fits targets in (0, 1) and `fb.evaluate` flies the bird to them: end with the "
+    "Sigmoid itself, nothing added",
     "nothing": "are the last Linear's output itself, unbounded (below 0 and above 1): no Sigmoid at the end. "
     "A target outside (0, 1) is an impossible action; end `forward` with a Sigmoid",
 }
+
+
+def observation_states(num: int = 256, seed: int = 8) -> torch.Tensor:
+    """States across the observation space and beyond it: ``(num, 4)``, a quarter of them far outside."""
+    from flappy.env import observation_space
+
+    space = observation_space()
+    low, high = torch.as_tensor(space.low, dtype=torch.float32), torch.as_tensor(space.high, dtype=torch.float32)
+    generator = torch.Generator().manual_seed(seed)
+    inside = low + (high - low) * torch.rand(num // 2, 4, generator=generator)
+    near = low + (high - low) * (3 * torch.rand(num // 4, 4, generator=generator) - 1)  # up to a width beyond
+    far = 20 * torch.randn(num - num // 2 - num // 4, 4, generator=generator)
+    return torch.cat([inside, near, far])  # (num, 4)
+
+
+def check_finite_and_fixed(policy: nn.Module) -> None:
+    """A chunk for every state, and the same one each time: no NaN, nothing random once in eval mode."""
+    batch = observation_states(64)
+    first = forward(policy, batch, "`forward`").detach().double()
+    bad = ~torch.isfinite(first).all(dim=1)  # (64,)
+    if bool(bad.any()):
+        state = [round(float(v), 2) for v in batch[int(torch.nonzero(bad)[0])]]
+        raise Incorrect(
+            f"On {int(bad.sum())} of 64 states your policy's outputs are NaN or infinite, for example for the "
+            f"state {state}: something in `forward` is undefined there (a `log` or `sqrt` of a number <= 0, a "
+            "division by 0, an overflowing `exp`). Training on NaN turns every weight into NaN; the notes' "
+            f"network is {LAYERS}, with no such step."
+        )
+    again = forward(policy, batch, "`forward`").detach().double()
+    if first.shape == again.shape and not torch.allclose(first, again, atol=1e-6):
+        raise Incorrect(
+            "After `policy.eval()`, two calls of your policy on the same 64 states give different chunks: "
+            "something in `forward` is random whatever the mode. `F.dropout(h, 0.2)` is one such step: its "
+            "`training` argument is True unless you pass it, so it drops units in evaluation too. Use an "
+            "`nn.Dropout(0.2)` layer (which `policy.eval()` turns off) or `F.dropout(h, 0.2, "
+            "training=self.training)`, or leave dropout out as the notes do."
+        )
+
+
+def _unknown_output(z: torch.Tensor, out: torch.Tensor) -> None:
+    """The output is no function the checker names: judge it against the contract, a Sigmoid's (0, 1)."""
+    sig = torch.sigmoid(z)
+    low, high = float(out.min()), float(out.max())
+    ratio = out / sig.clamp_min(1e-12)
+    if high > 1 + 1e-6 and torch.allclose(ratio, ratio.mean().expand_as(ratio), rtol=1e-4):
+        k = float(ratio.mean())
+        px = " (the screen height): heights in px" if abs(k - 448) < 0.5 else ""
+        raise Incorrect(
+            f"Your policy's outputs are its Sigmoid multiplied by {k:g}{px}, up to {high:.0f}. The lesson's "
+            "targets are fractions of the screen height in [0, 1]: `fb.train` compares your outputs with the "
+            "expert's fractions and `fb.evaluate` flies the bird to them, converting to px itself. Return the "
+            "Sigmoid's output as it is."
+        )
+    shift = out - sig
+    if torch.allclose(shift, shift.mean().expand_as(shift), atol=1e-5):
+        c = float(shift.mean())
+        raise Incorrect(
+            f"Your policy's outputs are its Sigmoid {'plus' if c > 0 else 'minus'} {abs(c):g}, in ({c:g}, "
+            f"{1 + c:g}): outside (0, 1) for many states, heights off the screen. `fb.train` fits targets in "
+            "(0, 1) and `fb.evaluate` flies the bird to them: end with the Sigmoid itself, nothing added."
+        )
+    inside = (out > 1e-3) & (out < 1 - 1e-3)  # where a float32 Sigmoid keeps its logit precise
+    if bool(inside.sum() >= 8):
+        logit, zs = torch.logit(out[inside]), z[inside]
+        zc, lc = zs - zs.mean(), logit - logit.mean()
+        slope = float((zc * lc).mean() / zc.pow(2).mean().clamp_min(1e-12))
+        if slope > 0 and float((lc - slope * zc).abs().max()) <= 1e-3 * (1 + float(logit.abs().max())):
+            return  # a Sigmoid of a rescaled last layer: still a Sigmoid of a linear map
+    if bool(((out == 0) | (out == 1)).any()):
+        raise Incorrect(
+            "On 64 states some of your policy's outputs are exactly 0 or 1: the last layer's output is "
+            "clamped (`clamp`, `Hardtanh`, a slope of your own). Where it is clamped the gradient is zero, so "
+            f"training can never move those targets back; {_SMOOTH}."
+        )
+    raise Incorrect(
+        f"On 64 states your policy's outputs range from {low:.2f} to {high:.2f}, and they are not a Sigmoid "
+        "of the last layer's output. `fb.train` and `fb.evaluate` read each output as a height in (0, 1), as a "
+        f"Sigmoid gives it: {_SMOOTH}."
+    )
+
+
+def check_contract(policy: nn.Module) -> None:
+    """Every output in [0, 1], on states across the observation space and far beyond it."""
+    batch = observation_states()
+    out = forward(policy, batch, "`forward`").detach().double()  # (256, action_dim)
+    bad = ((out < 0) | (out > 1)).any(dim=1)
+    if bool(bad.any()):
+        row = int(torch.nonzero(bad)[0])
+        state = [round(float(v), 2) for v in batch[row]]
+        value = float(out[row][(out[row] < 0) | (out[row] > 1)][0])
+        raise Incorrect(
+            f"For the state {state} your policy outputs {value:.2f}, outside [0, 1] ({int(bad.sum())} of "
+            f"{len(batch)} states across and beyond the observation space do so). `fb.train` fits targets in "
+            f"[0, 1] and `fb.evaluate` flies the bird to them: {_SMOOTH}."
+        )
 
 
 def check_structure(policy: nn.Module) -> list[str] | None:
@@ -52,6 +152,8 @@ def check_structure(policy: nn.Module) -> list[str] | None:
     output = "nothing" if output == "scaling" else output
     if output in _OUTPUT:
         raise Incorrect(f"On 64 states your policy's outputs {_OUTPUT[output]}.")
+    if output is None:
+        _unknown_output(calls[-1][1], result[0].detach().double())
     for k, name in enumerate(hidden):
         where = f"between your {_ORDINAL[k]} and {_ORDINAL[k + 1]} Linear layers"
         if name in ("nothing", "scaling"):

@@ -16,6 +16,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from flappy.checks.policy_trace import layer_sizes
 from flappy.checks.result import Incorrect, StudentRaised, call, kind, shape_of
 from flappy.data import ACTION_CHUNK
 
@@ -107,7 +108,14 @@ def _is_layer(name: str) -> bool:
 
 
 def linears(policy: nn.Module) -> list[tuple[int, int]]:
+    """The sizes of the ``nn.Linear`` layers built (a lazy one once it has seen a batch)."""
     return [(m.in_features, m.out_features) for m in policy.modules() if isinstance(m, nn.Linear)]
+
+
+def computed(policy: nn.Module, state_dim: int) -> list[tuple[int, int]]:
+    """The sizes of the weight layers ``forward`` computes with, whatever they are built from."""
+    batch = states(3, 0, dim=state_dim)
+    return layer_sizes(policy, batch, lambda: forward(policy, batch, "`forward`"))
 
 
 _NUMBERS = ("no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten")
@@ -155,13 +163,19 @@ def check_shape(out: torch.Tensor, batch: int, action_dim: int, where: str) -> N
 
 
 def check_layers(policy: nn.Module, state_dim: int, hidden: int, action_dim: int, what: str) -> None:
+    """The notes' three layers: the ``nn.Linear`` built, or else the weight layers ``forward`` computes with."""
     layers = linears(policy)
     expected = [(state_dim, hidden), (hidden, hidden), (hidden, action_dim)]
-    if not layers or sorted(layers) == sorted(expected):
-        return
-    said = f"{what} has Linear layers {sizes(layers)}; expected {sizes(expected)}"
+    if layers and sorted(layers) == sorted(expected):
+        return  # all built; whether forward uses each one, the gradient check says
+    noun = "Linear layer"
+    if not layers or any(a == 0 for a, _ in layers):  # own nn.Parameters, or lazy layers not yet run
+        layers, noun = computed(policy, state_dim), "weight layer"
+        if not layers or sorted(layers) == sorted(expected):
+            return
+    said = f"{what} has {noun}s {sizes(layers)}; expected {sizes(expected)}"
     if len(layers) != len(expected):
-        raise Incorrect(f"{said}: {count(len(layers), 'Linear layer')} instead of three. The layers are {LAYERS}.")
+        raise Incorrect(f"{said}: {count(len(layers), noun)} instead of three. The layers are {LAYERS}.")
     raise Incorrect(f"{said}. Check the width of each layer: every hidden layer has `hidden` units.")
 
 
@@ -192,7 +206,19 @@ def check_defaults(cls: type) -> None:
 def check_arguments(cls: type) -> None:
     what = "`BCPolicy(state_dim=6, action_dim=5, hidden=32)`"
     policy = build(cls, what, state_dim=6, action_dim=5, hidden=32)
-    layers = linears(policy)
+    built = linears(policy)
+    if built and any(a == 0 for a, _ in built):  # lazy layers learn their sizes from the first batch
+        try:
+            forward(policy, states(3, 1, dim=6), f"{what} on a batch of 3 states of size 6")
+        except Incorrect:
+            pass
+        built = linears(policy)
+    if not built:
+        try:
+            built = computed(policy, 6)
+        except Incorrect:
+            built = []
+    layers = [layer for layer in built if layer[0] != 0]
     ignored = []
     if layers and all(a != 6 for a, _ in layers):
         ignored.append("`state_dim`")
@@ -202,7 +228,7 @@ def check_arguments(cls: type) -> None:
         ignored.append("`action_dim`")
     if ignored:
         raise Incorrect(
-            f"{what} has Linear layers {sizes(layers)}; expected 6->32, 32->32, 32->5. Your `__init__` "
+            f"{what} has layers {sizes(layers)}; expected 6->32, 32->32, 32->5. Your `__init__` "
             f"ignores {join(ignored)}: build the layers from the arguments instead of fixed numbers."
         )
     try:
@@ -217,5 +243,3 @@ def check_arguments(cls: type) -> None:
             "its arguments: build the layers from `state_dim`, `hidden` and `action_dim`."
         )
     check_layers(policy, 6, 32, 5, what)
-
-

@@ -3,11 +3,18 @@
 The checker redraws the student's weights from a fixed seed (each torch layer's
 own ``reset_parameters``, as ``fb.train(..., reinit=True)`` does), so that a
 custom initialisation never changes the verdict. Then it records the input and
-output of every ``nn.Linear`` on a batch of states and names the function that
-maps one Linear's output to the next one's input, and the last one's output to
+output of every weight layer on a batch of states and names the function that
+maps one layer's output to the next one's input, and the last one's output to
 the policy's output: ReLU, Sigmoid, nothing at all, a clamp... Each junction is
 judged on its own, so a single missing ReLU is found even though the network
 as a whole is nonlinear.
+
+A weight layer is what the module computes, whatever it is built from: every
+``F.linear``, ``@``, ``matmul``, ``mm`` or ``addmm`` of a batch with a 2-D
+parameter of the policy (an ``nn.Linear``, an ``nn.LazyLinear``, or an
+``nn.Parameter`` of the student's own, transposed or not), with the bias that
+is added to its result next. It is read with a public torch API,
+``torch.overrides.TorchFunctionMode``, which sees every torch call of ``forward``.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ from collections.abc import Callable
 import torch
 import torch.nn.functional as F
 from torch import nn
+from torch.overrides import TorchFunctionMode
 
 from flappy.checks.result import SEED
 
@@ -48,22 +56,71 @@ def redraw(policy: nn.Module) -> None:
                     pass
 
 
-def trace(policy: nn.Module, run: Callable[[], object]) -> tuple[Calls, int]:
-    """``run()`` with every ``nn.Linear`` recorded: its ``(input, output)`` in call order, and how many Linears."""
-    calls: Calls = []
-    layers = [m for m in policy.modules() if isinstance(m, nn.Linear)]
+_PRODUCTS = ("linear", "matmul", "mm", "__matmul__", "__rmatmul__", "addmm")
+_ADDS = ("add", "__add__", "__radd__", "add_", "__iadd__")
 
-    def record(module: nn.Module, args: tuple, output: torch.Tensor) -> None:
-        if args and isinstance(args[0], torch.Tensor) and isinstance(output, torch.Tensor):
-            calls.append((args[0].detach().double(), output.detach().double()))
 
-    handles = [m.register_forward_hook(record) for m in layers]
+def _storage(t: object) -> int | None:
     try:
+        return t.untyped_storage().data_ptr() if isinstance(t, torch.Tensor) else None
+    except (RuntimeError, ValueError, NotImplementedError):  # an uninitialised (lazy) parameter
+        return None
+
+
+class _Recorder(TorchFunctionMode):
+    """Records each product of a batch with one of ``policy``'s 2-D parameters, and the bias added to it."""
+
+    def __init__(self, policy: nn.Module):
+        super().__init__()
+        self.policy = policy
+        self.calls: list[list] = []  # [input, output (copies, before any in-place change), weight, output tensor]
+        self.last: dict[int, int] = {}  # id of a recorded output -> its call's index (kept alive in calls)
+
+    def _weights(self) -> dict[int | None, torch.Tensor]:
+        return {_storage(p): p for p in self.policy.parameters() if _storage(p) is not None and p.dim() == 2}
+
+    def __torch_function__(self, func, types, args=(), kwargs=None):  # noqa: ANN001  (torch's protocol)
+        kwargs = kwargs or {}
+        out = func(*args, **kwargs)
+        name = getattr(func, "__name__", "")
+        if not isinstance(out, torch.Tensor):
+            return out
+        tensors = [a for a in (*args, *kwargs.values()) if isinstance(a, torch.Tensor)]
+        if name in _PRODUCTS:
+            weights = self._weights()
+            weight = next((t for t in tensors if t.dim() == 2 and _storage(t) in weights), None)
+            data = args[1] if name == "addmm" and len(args) > 1 else next(
+                (t for t in tensors if t is not weight), None
+            )
+            if weight is not None and isinstance(data, torch.Tensor) and _storage(data) not in weights:
+                self.calls.append([data.detach().double(), out.detach().double(), _storage(weight), out])
+                self.last[id(out)] = len(self.calls) - 1
+        elif name in _ADDS and len(tensors) == 2:
+            for made, bias in (tensors, tensors[::-1]):
+                index = self.last.get(id(made))
+                if index is not None and self.calls[index][3] is made and bias.dim() <= 1:
+                    self.calls[index][1:] = [out.detach().double(), self.calls[index][2], out]  # x @ W + b
+                    self.last[id(out)] = index
+                    break
+        return out
+
+
+def trace(policy: nn.Module, run: Callable[[], object]) -> tuple[Calls, int]:
+    """``run()`` with every weight layer recorded: its ``(input, output)`` in call order, and how many layers.
+
+    The number of layers is the number of different weight matrices used.
+    """
+    recorder = _Recorder(policy)
+    with recorder:
         run()
-    finally:
-        for handle in handles:
-            handle.remove()
-    return calls, len(layers)
+    calls = [(x, y) for x, y, _, _ in recorder.calls]
+    return calls, len({weight for _, _, weight, _ in recorder.calls})
+
+
+def layer_sizes(policy: nn.Module, batch: torch.Tensor, run: Callable[[], object]) -> list[tuple[int, int]]:
+    """``(inputs, outputs)`` of each weight layer, in call order, as ``run()`` (a forward pass) uses them."""
+    calls, _ = trace(policy, run)
+    return [(int(x.shape[-1]), int(y.shape[-1])) for x, y in calls]
 
 
 def _leaky(z: torch.Tensor, x: torch.Tensor) -> bool:
@@ -115,6 +172,8 @@ OUTPUT_FUNCTIONS: dict[str, Function] = {
     "Hardtanh": F.hardtanh,
     "Sigmoid twice": lambda z: torch.sigmoid(torch.sigmoid(z)),
     "ReLU then Sigmoid": lambda z: torch.sigmoid(torch.relu(z)),
+    "Softplus": F.softplus,
+    "shifted Sigmoid": lambda z: torch.sigmoid(z) - 0.5,
 }
 
 
