@@ -56,4 +56,45 @@ def test_from_notebook_says_why_it_cannot_bring_the_object(tmp_path, sources, re
 def test_a_missing_notebook_falls_back_to_the_reference_with_the_reason(tmp_path, capsys):
     chosen = yours_or_reference(from_notebook(3, "BCPolicy", tmp_path), fb.checks.check_bc_policy, fb.BCPolicy)
     assert chosen is fb.BCPolicy
-    assert "no notebook 03_*.ipynb" in capsys.readouterr().out
+    printed = capsys.readouterr().out
+    assert "no notebook 03_*.ipynb beside this one" in printed and str(tmp_path) not in printed
+
+
+F_POLICY = '''class BCPolicy(nn.Module):
+    def __init__(self, state_dim=4, action_dim=20, hidden=HIDDEN):
+        super().__init__()
+        self.fc1, self.fc2 = nn.Linear(state_dim, hidden), nn.Linear(hidden, hidden)
+        self.out = nn.Linear(hidden, action_dim)
+
+    def forward(self, state):
+        return squash(self.out(F.relu(self.fc2(F.relu(self.fc1(state))))))
+'''
+
+
+def test_from_notebook_brings_the_imports_and_definitions_the_cell_needs(tmp_path, capsys):
+    write_notebook(tmp_path, "03_chunking.ipynb", "import torch.nn.functional as F\nimport flappy as fb",
+                   "HIDDEN = 256", "def squash(x):\n    return torch.sigmoid(x)",
+                   "demos = fb.collect_demos('no such mode')",  # computes: never re-run
+                   F_POLICY, "fb.checks.check_bc_policy(BCPolicy)")
+    brought = from_notebook(3, "BCPolicy", tmp_path)
+    assert fb.checks.check_bc_policy(brought).correct
+    chosen = yours_or_reference(brought, fb.checks.check_bc_policy, fb.BCPolicy)
+    assert chosen is brought and "Using your BCPolicy" in capsys.readouterr().out
+
+
+def test_a_name_the_notebook_does_not_define_is_the_reason_in_the_banner(tmp_path, capsys):
+    write_notebook(tmp_path, "03_chunking.ipynb", "HIDDEN = 256", F_POLICY.replace("squash(", "torch.sigmoid("))
+    brought = from_notebook(3, "BCPolicy", tmp_path)
+    assert not isinstance(brought, NotFound)  # F is only needed when forward runs
+    chosen = yours_or_reference(brought, fb.checks.check_bc_policy, fb.BCPolicy)
+    printed = capsys.readouterr().out
+    assert chosen is fb.BCPolicy and "03_chunking.ipynb" in printed and "name 'F' is not defined" in printed
+    assert "not correct" not in printed, printed
+
+
+def test_under_nbgrader_the_banner_names_grading_and_no_path(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")
+    chosen = yours_or_reference(from_notebook(3, "BCPolicy", tmp_path), fb.checks.check_bc_policy, fb.BCPolicy)
+    printed = capsys.readouterr().out
+    assert chosen is fb.BCPolicy and "Grading uses the reference BCPolicy" in printed
+    assert str(tmp_path) not in printed and "/" not in printed
