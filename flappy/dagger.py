@@ -25,6 +25,7 @@ from flappy import physics as ph
 from flappy.data import ACTION_CHUNK, Demos
 from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
+from flappy.grading import grading_size
 from flappy.losses import mse_loss
 from flappy.rollout import Episode
 from flappy.train import History, LossFn, train
@@ -212,8 +213,8 @@ def dagger(
     if not isinstance(demos, Demos):
         raise ValueError(f"demos must be the Demos the policy learned from, got {type(demos).__name__}")
     difficulty = demos.difficulty
-    rounds = arguments.positive_int("rounds", rounds)
-    rollout_episodes = arguments.positive_int("rollout_episodes", rollout_episodes)
+    rounds = grading_size("rounds", arguments.positive_int("rounds", rounds))
+    rollout_episodes = grading_size("rollout_episodes", arguments.positive_int("rollout_episodes", rollout_episodes))
     expert = make_relabeler(relabeler, difficulty, seed)
     policy = copy.deepcopy(policy)
     results, histories = [evaluate(policy, difficulty, episodes=eval_episodes, seed=eval_seed)], []

@@ -13,6 +13,7 @@ import numpy as np
 
 from flappy import arguments
 from flappy.expert import COMMIT_DISTANCE, DOUBLE_GAP_MIN, Expert
+from flappy.grading import grading_size
 from flappy.rollout import Episode, rollout
 
 ACTION_CHUNK = 20  # targets predicted per policy query
@@ -164,4 +165,5 @@ def collect_demos(
     expert = Expert(difficulty, seed=seed) if expert is None else expert  # Expert checks the difficulty
     if expert.difficulty != difficulty:
         raise ValueError(f"the expert is for {expert.difficulty!r} but demos are for {difficulty!r}")
+    episodes = grading_size("demo_episodes", episodes)
     return demos_from_episodes(run_expert(expert, episodes, seed), difficulty, window=window)

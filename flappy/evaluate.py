@@ -20,6 +20,7 @@ from flappy.cpu import small_net_cpu
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, run_expert
 from flappy.env import MAX_STEPS
 from flappy.expert import Expert
+from flappy.grading import grading_size
 from flappy.physics import CRASH_CAUSES
 from flappy.rollout import Episode, rollout
 
@@ -187,6 +188,7 @@ def evaluate(
     """
     policy = check_policy(policy)  # difficulty is checked by the vector env the episodes run in
     episodes, seed = arguments.positive_int("episodes", episodes), arguments.seed("seed", seed)
+    episodes = grading_size("eval_episodes", episodes)
     chunk, execute = arguments.positive_int("chunk", chunk), arguments.positive_int("execute", execute)
     max_steps = arguments.positive_int("max_steps", max_steps)
     if execute > chunk:

@@ -22,6 +22,7 @@ from tqdm.auto import tqdm
 from flappy import arguments
 from flappy.cpu import small_net_cpu
 from flappy.data import Demos
+from flappy.grading import grading_size
 
 # The BC recipe's training (flappy.recipes explains the choice): 15 passes over the demos in minibatches of 256.
 DEFAULT_EPOCHS = 15
@@ -135,7 +136,7 @@ def train(
     Returns:
         :class:`History` with the mean loss of each epoch.
     """
-    epochs = arguments.positive_int("epochs", epochs)
+    epochs = grading_size("epochs", arguments.positive_int("epochs", epochs))
     batch_size = arguments.positive_int("batch_size", batch_size)
     lr = arguments.positive_float("lr", lr)
     seed = arguments.seed("seed", seed)

@@ -56,8 +56,11 @@ def test_cells_become_answers_tests_and_read_only_cells():
         ("code", "exercise_3_5", True, True, False, MANUAL_POINTS),  # nothing follows
     ]
     assert course.cells[3].source == (
-        'result = fb.checks.check_bc_policy(TinyPolicy)\nassert result.status == "correct", result.message'
+        'result = fb.checks.check_bc_policy(TinyPolicy)\nassert result.status == "correct", result.message\n'
+        "used = fb.checks.runs_in_lesson(fb.checks.check_bc_policy, TinyPolicy)  # the lesson's own use of it\n"
+        'assert used.status == "correct", used.message'
     )
+    assert course.cells[1].metadata["flappy"]["stub"].count('raise NotImplementedError("Exercise 3.') == 2
     assert "### BEGIN SOLUTION" in course.cells[1].source, "nbgrader strips the regions itself"
     assert all(cell.get("outputs", []) == [] for cell in course.cells)
 
@@ -170,6 +173,19 @@ ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
 
 
 @pytest.mark.slow
+def test_released_stubs_are_the_student_copies_stubs(course):
+    from flappy.exercises.strip import process
+
+    for assignment in ASSIGNMENTS:
+        release = nbformat.read(course / "release" / assignment / f"{assignment}.ipynb", as_version=4)
+        student, _ = process(nbformat.read(NOTEBOOKS / f"{assignment}.ipynb", as_version=4), int(assignment[:2]))
+        stubs = {cell.id: cell.source for cell in student.cells}
+        answers = [cell for cell in release.cells if grading(cell).get("solution")]
+        assert answers and all(cell.source == stubs[cell.id] for cell in answers), assignment
+        assert "YOUR CODE HERE" not in "".join(cell.source for cell in answers)
+
+
+@pytest.mark.slow
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
 def test_nbgrader_grades_blank_wrong_and_right_submissions(course, assignment):
     from nbgrader.api import Gradebook
@@ -241,7 +257,9 @@ def test_a_free_text_answer_is_graded_by_hand(tmp_path):
     (source,) = write_course(src, course)
     nbgrader(course, "generate_assignment", "07_tiny")
     released = nbformat.read(course / "release" / "07_tiny" / "07_tiny.ipynb", as_version=4)
-    assert "YOUR ANSWER HERE" in released.cells[4].source and "derivative" not in released.cells[4].source
+    assert "**Your answer here.** (Exercise 7.2)" in released.cells[4].source
+    assert "derivative" not in released.cells[4].source and "YOUR" not in released.cells[1].source
+    assert 'raise NotImplementedError("Exercise 7.1: the minimiser")' in released.cells[1].source
     folder = course / "submitted" / "ada" / "07_tiny"
     folder.mkdir(parents=True)
     nbformat.write(_answered(released, nbformat.read(source, as_version=4)), folder / "07_tiny.ipynb")

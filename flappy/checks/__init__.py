@@ -11,6 +11,8 @@ with one concrete counterexample. A checker never raises on a wrong answer.
 ``hint(name)`` gives a nudge without the answer. Downstream cells take the
 student's object through ``yours_or_reference`` (:mod:`flappy.checks.yours`). ``reflection(text)`` is no
 checker: it shows a free-text answer next to a model answer, with no verdict.
+``runs_in_lesson(check, answer)`` runs the lesson's own smallest use of an answer
+(:mod:`flappy.checks.lesson`), which nbgrader's autograded tests assert too.
 
 | checker | exercise | notebook |
 |---|---|---|
@@ -25,6 +27,7 @@ checker: it shows a free-text answer next to a model answer, with no verdict.
 
 from flappy.checks.flow import check_flow_pair
 from flappy.checks.hints import HINTS, Hint, hint
+from flappy.checks.lesson import runs_in_lesson
 from flappy.checks.loss import check_mse_loss
 from flappy.checks.minimiser import check_mse_minimiser
 from flappy.checks.policy import check_bc_policy
@@ -49,5 +52,6 @@ __all__ = [
     "from_notebook",
     "hint",
     "reflection",
+    "runs_in_lesson",
     "yours_or_reference",
 ]

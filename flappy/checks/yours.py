@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import ast
 import builtins
-import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from flappy.checks.result import CheckResult
+from flappy.grading import grading
 
 # What an exercise cell may use without importing it: the names every notebook's set-up cell imports.
 SETUP = "import math\nimport numpy as np\nimport torch\nfrom torch import nn\nimport flappy as fb\n"
@@ -54,11 +54,6 @@ def _defines(source: str, name: str) -> bool:
 
 
 _BROUGHT: dict[int, str] = {}  # id of an object from_notebook brought -> its notebook's file name
-
-
-def grading() -> bool:
-    """Whether nbgrader runs this notebook (``autograde`` or ``validate``): it sets ``NBGRADER_EXECUTION``."""
-    return bool(os.environ.get("NBGRADER_EXECUTION"))
 
 
 def _loads(node: ast.AST) -> set[str]:

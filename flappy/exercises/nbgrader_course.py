@@ -17,6 +17,16 @@ lecture notebook without its lecturer-only cells and outputs, each cell carrying
 
       result = fb.checks.check_x(answer)
       assert result.status == "correct", result.message
+      used = fb.checks.runs_in_lesson(fb.checks.check_x, answer)  # when the lesson uses it
+      assert used.status == "correct", used.message
+
+  the second assertion runs the lesson's own use of the answer, at its smallest
+  (:mod:`flappy.checks.lesson`): an answer that passes its check but crashes the
+  lesson's next cell gets no points;
+- every solution cell carries ``metadata.flappy.stub``, the student copy's text
+  of the cell; nbgrader's ``generate_assignment`` releases that text instead of its
+  own ``# YOUR CODE HERE`` (:class:`flappy.exercises.nbgrader_stubs.StudentStubs`,
+  set in the course's ``nbgrader_config.py``), so the stubs keep their hints;
 
 - every other cell, the check cells included, is *read-only* (``locked``); the
   check cells still give the student their immediate feedback.
@@ -33,6 +43,7 @@ from pathlib import Path
 from nbformat import NotebookNode
 from nbformat.v4 import new_code_cell
 
+from flappy.checks.lesson import USES as LESSON_USES
 from flappy.exercises.notebooks import (
     dumps,
     ensure_ids,
@@ -88,6 +99,19 @@ def check_calls(source: str, where: str = "cell") -> list[tuple[str, str]]:
     return [(name, text) for _, _, name, text in sorted(calls)]
 
 
+def _test_source(checker: str, call: str) -> str:
+    """The autograded test of one check call: the check's verdict, then the lesson's own use of the answer."""
+    source = f'result = {call}\nassert result.status == "correct", result.message'
+    if checker not in LESSON_USES:
+        return source
+    tree = ast.parse(call, mode="eval").body
+    answer = ", ".join(ast.unparse(arg) for arg in tree.args) if isinstance(tree, ast.Call) else ""
+    return (
+        f"{source}\nused = fb.checks.runs_in_lesson(fb.checks.{checker}, {answer})  # the lesson's own use of it\n"
+        'assert used.status == "correct", used.message'
+    )
+
+
 def _safe_id(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_-]", "-", text)
 
@@ -104,8 +128,9 @@ def course_notebook(nb: NotebookNode, number: int, name: str = "notebook") -> No
     found = 0
     for index, cell in enumerate(course.cells):
         if cell.cell_type in ("code", "markdown"):
-            _, regions = strip_cell(cell.source, cell.cell_type, number, found + 1, f"{name}, cell {index}")
+            stub, regions = strip_cell(cell.source, cell.cell_type, number, found + 1, f"{name}, cell {index}")
             if regions:
+                cell.metadata["flappy"] = {"stub": stub}  # what the release shows: the student copy's stub
                 labels[index] = regions[0].exercise if len(regions) == 1 else (
                     f"{regions[0].exercise}-{regions[-1].exercise.split('.')[-1]}"
                 )
@@ -146,7 +171,7 @@ def course_notebook(nb: NotebookNode, number: int, name: str = "notebook") -> No
                 grade_id = f"{base}_{n}"
             used.add(grade_id)
             test = new_code_cell(
-                f'result = {call}\nassert result.status == "correct", result.message',
+                _test_source(checker, call),
                 metadata={"slideshow": {"slide_type": "skip"}, "nbgrader": _nbgrader(
                     grade_id, grade=True, locked=True, points=POINTS.get(checker, DEFAULT_POINTS)
                 )},
@@ -197,6 +222,11 @@ if importlib.util.find_spec("flappy") is None:
         "nbgrader_config.py: this Python cannot import flappy, which every notebook needs; "
         "run nbgrader from the environment `make setup` builds (.venv/bin/nbgrader)"
     )
+
+# Released stubs are the student copies' (the exercise's label and task), not "# YOUR CODE HERE".
+from flappy.exercises.nbgrader_stubs import preprocessors  # noqa: E402
+
+c.GenerateAssignment.preprocessors = preprocessors()
 '''
 
 
