@@ -2,6 +2,7 @@
 
     python benchmarks/bench_grading.py            # every assignment
     python benchmarks/bench_grading.py 02_imitation_and_the_expert
+    python benchmarks/bench_grading.py --keep DIR  # keep the course, autograded/ included, in DIR
 
 Builds the course in a temporary folder (``write_course``), releases each
 assignment with ``nbgrader generate_assignment``, submits the lecture's own
@@ -46,11 +47,12 @@ def answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> n
     return release
 
 
-def main(only: list[str]) -> None:
+def main(only: list[str], keep: Path | None = None) -> None:
     from nbgrader.api import Gradebook
 
     with tempfile.TemporaryDirectory() as folder:
-        course = Path(folder)
+        course = Path(folder) if keep is None else keep
+        course.mkdir(parents=True, exist_ok=True)
         sources = [s for s in write_course(NOTEBOOKS, course) if not only or s.parent.name in only]
         print(f"{'assignment':30} {'autograde':>10} {'points':>8}")
         total = 0.0
@@ -70,10 +72,16 @@ def main(only: list[str]) -> None:
                 points = f"{submission.code_score:g}/{gb.find_assignment(name).max_code_score:g}"
             print(f"{name:30} {seconds:8.1f} s {points:>8}", flush=True)
         hours = total * STUDENTS / 3600
+        errors = [f"{path.parent.name}: {output['ename']}" for path in sorted(course.glob("autograded/*/*/*.ipynb"))
+                  for cell in nbformat.read(path, as_version=4).cells if cell.cell_type == "code"
+                  for output in cell.outputs if output.get("output_type") == "error"]
+        print(f"lecture cells that raised under grading: {', '.join(errors) or 'none'}")
         print(f"{'one student, every assignment':30} {total:8.1f} s")
         print(f"{STUDENTS} students: {STUDENTS} x {total:.0f} s = {total * STUDENTS:,.0f} s = {hours:.1f} h of "
               f"autograde, one submission after another on this machine ({os.cpu_count()} cores)")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    args = sys.argv[1:]
+    kept = Path(args.pop(args.index("--keep") + 1)).resolve() if "--keep" in args else None
+    main([a for a in args if a != "--keep"], kept)

@@ -4,10 +4,14 @@ The right network maps ``(B, state_dim)`` states to ``(B, action_dim)`` chunks i
 (0, 1): ``Linear(state_dim, hidden) -> ReLU -> Linear(hidden, hidden) -> ReLU ->
 Linear(hidden, action_dim) -> Sigmoid``. The stages, in order: it builds, with
 the stub's defaults; its output has the right shape; its layers have the right
-sizes; it honours its constructor arguments. Then, on weights the checker
-redraws from a fixed seed (the student's initialisation does not matter, as
-``fb.train`` redraws them too): the activation at every junction, the outputs'
-range, a per-state nonlinear function, gradients to every parameter.
+sizes (the weight layers ``forward`` computes with, whether ``nn.Linear``,
+``nn.LazyLinear`` or the student's own ``nn.Parameter``); it honours its
+constructor arguments. Then, on weights the checker redraws from a fixed seed
+(the student's initialisation does not matter, as ``fb.train`` redraws them
+too): a finite chunk for every state, the same each call once in eval mode; the
+activation at every junction; the contract ``fb.train`` and ``fb.evaluate``
+rely on, every output a Sigmoid's, in [0, 1], on states across and beyond the
+observation space; a per-state nonlinear function; gradients to every parameter.
 """
 
 from __future__ import annotations
