@@ -159,7 +159,7 @@ def _check_as_the_lesson_calls_it(fn: Any) -> None:
             raise
         raise Incorrect(
             f"{err.describe()} {lesson}, with `chunk` passed by position, as the second argument, and your "
-            "function accepts it only by name: `chunk` comes after a `*` (keyword-only), so notebook 02's "
+            "function accepts it only by name: `chunk` comes after a `*` (keyword-only), so the lesson's "
             "next cell would stop with this error. Take it as an ordinary argument: "
             "`def window_chunks(actions, chunk=20):`."
         ) from None
