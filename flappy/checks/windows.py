@@ -155,7 +155,11 @@ def _check_as_the_lesson_calls_it(fn: Any) -> None:
     try:
         got = call(fn, episode.copy(), ACTION_CHUNK, what="`window_chunks(actions, 20)`")
     except StudentRaised as err:
-        if not isinstance(err.error, TypeError):
+        try:
+            chunk = inspect.signature(fn).parameters.get("chunk")
+        except (TypeError, ValueError):
+            chunk = None
+        if not isinstance(err.error, TypeError) or (chunk is not None and chunk.kind != chunk.KEYWORD_ONLY):
             raise
         raise Incorrect(
             f"{err.describe()} {lesson}, with `chunk` passed by position, as the second argument, and your "
