@@ -246,3 +246,8 @@ class LazyFirst(nn.Module):
 
     def forward(self, state):
         return self.net(state)
+
+
+class SquashedSigmoid(Separate):
+    def forward(self, state):
+        return 0.5 * torch.sigmoid(self.out(F.relu(self.fc2(F.relu(self.fc1(state)))))) + 0.25

@@ -241,6 +241,7 @@ from policy_answers import (  # noqa: E402
     ScaledLogit,
     ShiftedSigmoid,
     SoftplusOutput,
+    SquashedSigmoid,
 )
 
 # Each judged by what the lesson needs, each with the message that names its real cause.
@@ -252,6 +253,7 @@ BY_THE_CONTRACT = {
     "raw_parameters_one_hidden_layer": (RawOneHidden, "two weight layers instead of three"),
     "dropout_that_never_turns_off": (DropoutAlwaysOn, "`F.dropout(h, 0.2)`"),
     "nan_outputs": (LogOfState, "NaN"),
+    "sigmoid_squashed_into_the_middle": (SquashedSigmoid, "can never be predicted"),
 }
 
 

@@ -117,10 +117,15 @@ def _unknown_output(z: torch.Tensor, out: torch.Tensor) -> None:
             "clamped (`clamp`, `Hardtanh`, a slope of your own). Where it is clamped the gradient is zero, so "
             f"training can never move those targets back; {_SMOOTH}."
         )
+    narrow = (
+        f" Even on states far outside the observation space they stay inside ({low:.2f}, {high:.2f}), so a "
+        "target near the top or the bottom of the screen can never be predicted."
+        if low > 0.05 and high < 0.95 else ""
+    )
     raise Incorrect(
         f"On 64 states your policy's outputs range from {low:.2f} to {high:.2f}, and they are not a Sigmoid "
-        "of the last layer's output. `fb.train` and `fb.evaluate` read each output as a height in (0, 1), as a "
-        f"Sigmoid gives it: {_SMOOTH}."
+        f"of the last layer's output.{narrow} `fb.train` and `fb.evaluate` read each output as a height in "
+        f"(0, 1), as a Sigmoid gives it: {_SMOOTH}."
     )
 
 
