@@ -55,8 +55,8 @@ HINTS: dict[str, tuple[str, ...]] = {
     "trap_answers": (
         "(a): scroll back to 'One state, three chunks'. From that one state, where do the expert's chunks end, "
         "over many episodes?",
-        "(b): Exercise 4.2 found the constant that minimises the mean squared error to a set of targets. Apply "
-        "it to targets of which half are at 150 px and half at 300 px.",
+        "(b): the `best_constant` exercise found the constant that minimises the mean squared error to a set "
+        "of targets. Apply it to targets of which half are at 150 px and half at 300 px.",
         "(c): each opening spans 37.5 px above and below its centre. Is your answer to (b) inside either one? "
         "And does an MSE-trained policy ever predict two different chunks for one state?",
     ),

@@ -304,7 +304,7 @@ def check_mse_loss(fn: Any) -> str:
     note = (
         " One thing to know: your loss calls `policy.forward(s_batch)` directly. Call the module itself, "
         "`policy(s_batch)`: the call runs PyTorch's bookkeeping (hooks) around `forward`, which calling "
-        "`forward` skips (notebook 03)."
+        "`forward` skips (the policy network's notebook)."
         if direct or probe.forward_called_directly
         else ""
     )

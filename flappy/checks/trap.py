@@ -40,7 +40,7 @@ RIGHT = {"a": "B", "c": "C"}
 _FEEDBACK = {
     ("a", "A"): "The hard-mode expert's choice of opening is a coin flip that is not in the state: the plot "
     "'One state, three chunks' shows chunks from one state ending at both openings. Always the same opening "
-    "is what DAgger's relabeller does in notebook 06, not the demonstrations' expert.",
+    "is what DAgger's relabeller does in the last notebook, 'Escaping the trap', not the demonstrations' expert.",
     ("a", "C"): "The chunks are not spread evenly: they cluster at the two openings, with none in between (see "
     "'Over every commit state'). Two clusters, two modes.",
     ("a", "D"): "No expert chunk ends in the wall: the expert always flies through an opening. The wall is where "
@@ -48,7 +48,8 @@ _FEEDBACK = {
     ("c", "A"): "The prediction is the one height of (b), the same every time the bird reaches this state. Each "
     "opening spans only 37.5 px above and below its centre: is your (b) inside the upper one?",
     ("c", "D"): "A policy trained with MSE is deterministic: from one state it always predicts the same chunk, "
-    "the average of (b), and picks nothing at random. Sampling one mode is what flow matching adds in notebook 06.",
+    "the average of (b), and picks nothing at random. Sampling one mode is what flow matching adds in 'Escaping "
+    "the trap'.",
 }
 _FEEDBACK[("c", "B")] = _FEEDBACK[("c", "A")].replace("upper one", "lower one")
 _EMPTY = (None, ..., "")
@@ -141,7 +142,7 @@ def _height_feedback(px: float) -> str | None:
         return (
             f"{px:g} px is the centre of one opening: where a policy that commits to one mode ends. MSE cannot "
             "commit: the constant that minimises the squared error to targets of which half are 150 and half "
-            "300 is their mean (Exercise 4.2), not either of them."
+            "300 is their mean (the `best_constant` exercise), not either of them."
         )
     if abs(px - (LOWER - UPPER) / 2) <= TOLERANCE:
         return (
