@@ -13,6 +13,7 @@ import numpy as np
 
 from flappy import arguments
 from flappy.expert import COMMIT_DISTANCE, DOUBLE_GAP_MIN, Expert
+from flappy.grading import grading_size
 from flappy.rollout import Episode, rollout
 
 ACTION_CHUNK = 20  # targets predicted per policy query
@@ -170,4 +171,5 @@ def collect_demos(
     if expert.difficulty != difficulty:
         raise ValueError(f"the expert is for {expert.difficulty!r} but demos are for {difficulty!r}")
     expert.reseed()  # the same expert object gives the same demos for the same arguments
+    episodes = grading_size("demo_episodes", episodes)
     return demos_from_episodes(run_expert(expert, episodes, seed), difficulty, window=window)
