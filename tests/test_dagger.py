@@ -155,7 +155,7 @@ def test_dagger_with_the_stochastic_relabeller_stays_trapped(tmp_path, capsys):
     code = cli_main(["dagger", "--env", "hard", "--relabeler", "stochastic", "--json", "--results-dir",
                      str(tmp_path)])
     assert code == 0
-    printed = json.loads(capsys.readouterr().out)
-    assert len(printed["round_means"]) == DAGGER_ROUNDS + 1
-    assert printed["mean"] <= 500, printed["round_means"]
-    assert printed["crash_causes"]["between_gaps"] >= 40
+    (row,) = json.loads(capsys.readouterr().out.splitlines()[-1])["per_seed"]
+    assert len(row["round_means"]) == DAGGER_ROUNDS + 1
+    assert row["mean"] <= 400, row["round_means"]
+    assert row["crash_causes"]["between_gaps"] == 50, "the pure trap: every episode in the wall"
