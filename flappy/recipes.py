@@ -32,11 +32,12 @@ from flappy.policies import BCPolicy
 from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
 
 # Ten expert episodes (9,810 pairs), 15 epochs of batch 256: about 580 Adam steps, a second or two on a
-# laptop CPU. Measured over training seeds 0-4 on the course's task: easy 888-934, hard 373-496 with 93-100%
-# of the crashes in the wall. Fitting harder (5 episodes at batch 64 for 30 epochs: 2,300 steps) buys easy
-# mode ~30 steps and breaks the lesson: in hard mode the policy then drifts off the first double pipe's
-# midpoint during the 200-step hover before it (the expert hovers exactly there, so the data never shows
-# a bird off it) and crashes there, above or below both openings, before it ever meets the wall.
+# laptop CPU. Over training seeds 0-4 on the course's task (measurements/controls.json): easy 902 +/- 16,
+# hard 432 +/- 51 with 236 of 241 crashes in a wall. Fitting harder helps easy mode (50 episodes 961, the
+# notes' 5 episodes x 30 epochs of 64: 944) and changes how hard mode fails: the bird drifts off the first
+# double pipe's midpoint during the 219-step hover before it and crashes above or below both openings
+# (50 episodes: 313, only 39 of 239 crashes in a wall). Notebook 06 shows both; this recipe keeps the trap
+# the crash that students see first.
 DEMO_EPISODES = 10
 EVAL_EPISODES = 50
 
