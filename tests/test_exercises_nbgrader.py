@@ -28,7 +28,7 @@ from flappy.exercises.strip import BEGIN_RE, END_RE, has_markers, lecturer_only
 
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOKS = REPO / "notebooks"
-CHEAP = ("02_imitation_and_the_expert", "04_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
+CHEAP = ("02_imitation_and_the_expert", "05_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
 
 
 def grading(cell) -> dict:
