@@ -100,9 +100,14 @@ def _pd_response(fig: Figure) -> None:
 
 
 def _easy_vs_hard(fig: Figure) -> None:
-    top, bottom = fig.subplots(2, 1)
+    top, bottom = fig.subplots(2, 1, sharex=True)
     task.plot_pipes("easy", seed=0, ax=top)
     task.plot_pipes("hard", seed=0, ax=bottom)
+    for ax in (top, bottom):
+        ax.set_aspect("auto")  # two rows of 1,950 x 448 px at one scale would be strips; each fills its row
+        ax.set_ylabel("")
+    top.set_xlabel("")
+    fig.supylabel("screen y (px, 0 = top)", fontsize=plt.rcParams["axes.labelsize"])
 
 
 def _receding_horizon(fig: Figure) -> None:

@@ -122,15 +122,16 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
     rounds = 0
     for (name, run), color, dx in zip(runs.items(), RUN_COLORS * len(runs), shift):
         k = np.arange(len(run.results))
-        std = np.array([r.std for r in run.results])
-        ax.errorbar(k + dx, run.means, std, fmt="o-", color=color, lw=3, ms=8, capsize=5, elinewidth=2,
+        std, means = np.array([r.std for r in run.results]), np.array(run.means)
+        spread = np.stack([np.minimum(std, means), np.minimum(std, MAX_STEPS - means)])  # lengths lie in [0, cap]
+        ax.errorbar(k + dx, means, spread, fmt="o-", color=color, lw=3, ms=8, capsize=5, elinewidth=2,
                     label=f"{name}: {run.means[0]:.0f} → {run.means[-1]:.0f}")
         rounds = max(rounds, len(k) - 1)
     ax.set_xticks(range(rounds + 1), ["0\n(BC)", *map(str, range(1, rounds + 1))])
     ax.set_xlim(-0.3, rounds + 0.3)
     ax.set_ylim(0, 1.1 * MAX_STEPS)
     ax.set_xlabel("DAgger round")
-    ax.set_ylabel("episode length\n(mean ± std, steps)")
+    ax.set_ylabel("episode length\n(mean ± std, cut at 0 and the cap)")
     escaped = [_escaped(run.means, bc_mean) for run in runs.values()]
     relabelers = {run.relabeler for run, e in zip(runs.values(), escaped) if e}
     if all(escaped):
@@ -155,10 +156,10 @@ def results_table(results: dict[str, dict[str, EvalResult]]) -> str:
     Args:
         results: method -> difficulty -> :class:`~flappy.evaluate.EvalResult`.
     """
-    header = ("method", "difficulty", "length", "success", "into the wall")
+    header = ("method", "difficulty", "length", "success", "crashes in the wall")
     rows = [
         (method, difficulty, f"{r.mean:.0f} ± {r.std:.0f}", f"{r.success_rate:.0%}",
-         f"{r.crash_causes.get('between_gaps', 0)} of {len(r.lengths)}")
+         f"{r.crash_causes.get('between_gaps', 0)} of {r.crashes}")
         for method, by_difficulty in results.items() for difficulty, r in by_difficulty.items()
     ]
     widths = [max(len(row[i]) for row in [header, *rows]) for i in range(len(header))]

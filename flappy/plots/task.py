@@ -60,5 +60,5 @@ def plot_pipes(difficulty: str, seed: int = 0, num_pipes: int = 10, ax: Axes | N
             ax.plot([pipe_left(k) + ph.PIPE_WIDTH, pipe_left(k + 1)], [wall, wall], ":", color="k", lw=2.5)
     ax.set_aspect("equal")
     ax.set_title("Easy: every pipe has one opening" if difficulty == "easy" else
-                 "Hard: two openings, then one; the single one lines up with the next wall")
+                 "Hard: doubles and singles alternate (dotted: in line with the wall)")
     return ax
