@@ -131,7 +131,7 @@ def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = No
     ax.set_xlim(-0.3, rounds + 0.3)
     ax.set_ylim(0, 1.1 * MAX_STEPS)
     ax.set_xlabel("DAgger round")
-    ax.set_ylabel("episode length\n(mean ± std, cut at 0 and the cap)")
+    ax.set_ylabel("episode length\n(mean ± std, steps)")  # the bars stop at 0 and at the cap
     escaped = [_escaped(run.means, bc_mean) for run in runs.values()]
     relabelers = {run.relabeler for run, e in zip(runs.values(), escaped) if e}
     if all(escaped):
