@@ -42,6 +42,14 @@ def test_from_notebook_runs_the_last_cell_that_defines_the_name(tmp_path):
     assert policy_class.size == 2 and issubclass(policy_class, fb.BCPolicy.__mro__[1])
 
 
+def test_from_notebook_prefers_the_notebook_the_series_names_over_jupyters_duplicate(tmp_path):
+    write_notebook(tmp_path, "04_the_policy_network-Copy1.ipynb", "class BCPolicy:\n    size = 'copy'\n")
+    write_notebook(tmp_path, "04_the_policy_network.ipynb", "class BCPolicy:\n    size = 'lecture'\n")
+    assert from_notebook(4, "BCPolicy", tmp_path).size == "lecture"
+    (tmp_path / "04_the_policy_network.ipynb").unlink()
+    assert from_notebook(4, "BCPolicy", tmp_path).size == "copy", "a duplicate is still better than nothing"
+
+
 @pytest.mark.parametrize("sources, reason", [
     ((), "no cell that defines BCPolicy"),
     (("class BCPolicy:\n    raise SystemExit\n",), "raised SystemExit"),

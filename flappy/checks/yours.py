@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ast
 import builtins
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -127,12 +128,14 @@ def from_notebook(number: int, name: str, folder: Path | str = ".") -> object:
     functions, classes and call-free constants of earlier cells that it uses.
 
     Args:
-        number: the notebook's number (3 for ``03_chunking_and_the_policy.ipynb``).
+        number: the notebook's number (4 for ``04_the_policy_network.ipynb``).
         name: the class or function to bring, e.g. ``"BCPolicy"``.
     """
     import nbformat
 
-    paths = sorted(Path(folder).glob(f"{int(number):02d}_*.ipynb"))
+    # the notebook the series names before any duplicate Jupyter made of it ("04_x-Copy1.ipynb" sorts first)
+    paths = sorted(Path(folder).glob(f"{int(number):02d}_*.ipynb"),
+                   key=lambda p: (re.search(r"-Copy\d+$", p.stem) is not None, p.name))
     if not paths:
         return NotFound(name, f"no notebook {int(number):02d}_*.ipynb beside this one")
     try:
