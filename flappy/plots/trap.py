@@ -35,6 +35,20 @@ from flappy.plots.passages import FIGSIZE, double_gap_passages, joined, mean_bra
 from flappy.rollout import Episode
 
 
+def draw_expert_branches(ax: Axes, episodes: list[Episode], label: str, alpha: float = 0.7) -> list[dict]:
+    """The expert's double-pipe passages on ``ax``, one colour per gap chosen; returns the passages drawn.
+
+    ``label`` is formatted with the gap's name and the count: ``"expert: {} gap ({})"``.
+    """
+    passages = [p for p in double_gap_passages(episodes) if p["choice"] >= 0]
+    for choice, color, name in ((0, UPPER_COLOR, "upper"), (1, LOWER_COLOR, "lower")):
+        mine = [p for p in passages if p["choice"] == choice]
+        if mine:
+            ax.plot(*joined([p["x"] for p in mine], [p["y"] for p in mine]), color=color, lw=2, alpha=alpha,
+                    label=label.format(name, len(mine)))
+    return passages
+
+
 def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend: bool = True,
                          extent: float = 140.0) -> Axes:
     """The expert's flights through double-gap pipes, coloured by the gap it chose.
@@ -49,12 +63,7 @@ def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend
     ax = new_axes(ax, FIGSIZE)
     double_pipe_stage(ax, extent)
     name_the_stage(ax)
-    passages = [p for p in double_gap_passages(episodes) if p["choice"] >= 0]
-    for choice, color, name in ((0, UPPER_COLOR, "upper"), (1, LOWER_COLOR, "lower")):
-        mine = [p for p in passages if p["choice"] == choice]
-        if mine:
-            ax.plot(*joined([p["x"] for p in mine], [p["y"] for p in mine]), color=color, lw=2, alpha=0.7,
-                    label=f"expert chose the {name} gap ({len(mine)})")
+    draw_expert_branches(ax, episodes, "expert chose the {} gap ({})")
     ax.set_title(wrap("The expert splits between two gaps, from the same approach", 55))
     if legend:
         legend_outside(ax)
@@ -105,12 +114,7 @@ def plot_bc_hits_the_wall(
     ax.set_aspect("auto")  # the stage fills the canvas; heights and x are both px, read off the axes
     name_the_stage(ax)
     ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
-    demos = [p for p in double_gap_passages(expert_episodes) if p["choice"] >= 0]
-    for choice, color, name in ((0, UPPER_COLOR, "upper"), (1, LOWER_COLOR, "lower")):
-        mine = [p for p in demos if p["choice"] == choice]
-        if mine:
-            ax.plot(*joined([p["x"] for p in mine], [p["y"] for p in mine]), color=color, lw=2, alpha=0.5,
-                    label=f"expert: {name} gap ({len(mine)})")
+    demos = draw_expert_branches(ax, expert_episodes, "expert: {} gap ({})", alpha=0.5)
     if cleared:
         ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=1.2,
                 alpha=0.35, zorder=3, label=f"BC: flew through ({len(cleared)})")
