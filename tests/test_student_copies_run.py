@@ -27,5 +27,6 @@ def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
         assert any("Using the reference" in text for text in banners), "an unattempted exercise names its fallback"
 
 
-def test_there_is_a_student_copy_of_every_lecture_notebook_with_exercises():
-    assert len(COPIES) == 6 and os.path.isdir(COPIES[0].parent)
+def test_there_is_a_student_copy_of_every_lecture_notebook():
+    lectures = sorted(p.name for p in COPIES[0].parents[1].glob("[0-9][0-9]_*.ipynb"))
+    assert [p.name for p in COPIES] == lectures and os.path.isdir(COPIES[0].parent)

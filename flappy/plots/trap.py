@@ -116,8 +116,8 @@ def plot_bc_hits_the_wall(
     ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
     demos = draw_expert_branches(ax, expert_episodes, "expert: {} gap ({})", alpha=0.5)
     if cleared:
-        ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=1.2,
-                alpha=0.35, zorder=3, label=f"BC: flew through ({len(cleared)})")
+        ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=2,
+                alpha=0.3, zorder=3, label=f"BC: flew through ({len(cleared)})")
     if crashed:
         ax.plot(*joined([p["x"] for p in crashed], [p["y"] for p in crashed]), color=BC_COLOR, lw=2, alpha=0.7,
                 zorder=3, label=f"BC: crashed ({len(crashed)})")
