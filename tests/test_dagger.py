@@ -41,13 +41,13 @@ def test_the_relabellers_disagree_exactly_where_the_expert_splits():
     visited = fb.collect_demos("hard", episodes=4, seed=0).episodes
     deterministic = expert_chunks(make_relabeler("deterministic", "hard"), visited)
     stochastic = expert_chunks(make_relabeler("stochastic", "hard", seed=0), visited)
-    at = fb.data.commit_mask(deterministic.states)
+    at = fb.expert.commit_mask(deterministic.states)
     states, end = deterministic.states[at], deterministic.actions[at, -1]
     assert np.all(np.abs(end - states[:, 1]) < np.abs(end - states[:, 2]))  # always towards the upper gap
     end = stochastic.actions[at, -1]
     upper = np.abs(end - states[:, 1]) < np.abs(end - states[:, 2])
     assert 0.3 < upper.mean() < 0.7  # a coin flip per visited state
-    far = ~fb.data.commit_mask(deterministic.states, window=0.3)  # long before any double pipe
+    far = ~fb.expert.commit_mask(deterministic.states, window=0.3)  # long before any double pipe
     far &= deterministic.states[:, 0] > 0.5
     np.testing.assert_allclose(deterministic.actions[far], stochastic.actions[far])
 
@@ -155,7 +155,7 @@ def test_dagger_with_the_stochastic_relabeller_stays_trapped(tmp_path, capsys):
     code = cli_main(["dagger", "--env", "hard", "--relabeler", "stochastic", "--json", "--results-dir",
                      str(tmp_path)])
     assert code == 0
-    printed = json.loads(capsys.readouterr().out)
-    assert len(printed["round_means"]) == DAGGER_ROUNDS + 1
-    assert printed["mean"] <= 500, printed["round_means"]
-    assert printed["crash_causes"]["between_gaps"] >= 40
+    (row,) = json.loads(capsys.readouterr().out)["per_seed"]
+    assert len(row["round_means"]) == DAGGER_ROUNDS + 1
+    assert row["mean"] <= 500, row["round_means"]
+    assert row["crash_causes"]["between_gaps"] >= 40
