@@ -27,7 +27,7 @@ setup: $(VENV)/.installed
 # JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides,
 # and Alt+R starts or stops the deck (jupyterlab-slideshow's "Toggle Deck" button).
 LAB_OVERRIDES := $(VENV)/share/jupyter/lab/settings/overrides.json
-# The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/slides.py).
+# The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/live_deck.py).
 SERVER_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.json
 
 $(VENV)/.installed: pyproject.toml
@@ -43,7 +43,7 @@ $(VENV)/.installed: pyproject.toml
 		'"@jupyterlab/shortcuts-extension:shortcuts": {"shortcuts": [' \
 		'{"command": "deck:toggle", "keys": ["Alt R"], "selector": ".jp-Notebook"}]}}' > $(LAB_OVERRIDES)
 	mkdir -p $(dir $(SERVER_CONFIG))
-	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.slides.DeckContentsManager"}}' > $(SERVER_CONFIG)
+	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.live_deck.DeckContentsManager"}}' > $(SERVER_CONFIG)
 	touch $@
 
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.

@@ -1,23 +1,17 @@
-"""The lecturer's decks: offline reveal.js slides (``make slides``) and a fix for the live deck in JupyterLab.
+"""The lecturer's offline decks: one self-contained reveal.js deck per lecture notebook (``make slides``).
 
-Two jobs, both for presenting the lecture notebooks at 1280x720:
-
-- ``python -m flappy.slides [OUT]`` writes one self-contained deck per lecture
-  notebook, ``OUT/NN_<name>.slides.html`` (default ``slides/``), from the
+For presenting the lecture notebooks at 1280x720 without JupyterLab (the live
+deck in JupyterLab is :mod:`flappy.live_deck`'s):
+``python -m flappy.slides [OUT]`` writes one self-contained deck per lecture
+notebook, ``OUT/NN_<name>.slides.html`` (default ``slides/``), from the
   committed outputs (nothing is executed). Everything a deck loads is copied
   next to it into ``OUT/_static/``: reveal.js 5 from the ``sphinx-revealjs``
   wheel, MathJax 2 from ``jupyter-server-mathjax`` (its STIX-Web fonts:
   the only ones it ships). No jQuery, RequireJS,
   Mermaid or widget manager is loaded, so a deck opens with the network off.
   A widget shows the picture it opened on, taken from the widget state saved
-  in the notebook; ``S`` opens reveal's speaker view with the notes cells.
-- :class:`DeckContentsManager`: jupyterlab-slideshow (the live deck, toolbar
-  "Toggle Deck") hides every cell whose ``slide_type`` is ``"-"``, the value
-  nbformat and nbconvert use for "same slide as the cell above", which every
-  figure and widget cell of the series carries. This contents manager hands
-  JupyterLab the notebooks without those ``"-"`` (the deck then shows the
-  cells) and writes ``"-"`` back on save, so the files on disk do not change.
-  ``make setup`` turns it on for the project's environment.
+in the notebook; ``S`` opens reveal's speaker view with the notes cells.
+The repository's folders are found when a deck is built, not at import.
 """
 
 from __future__ import annotations
@@ -34,8 +28,6 @@ import nbformat
 
 from flappy import arguments, files
 
-ROOT = Path(__file__).resolve().parents[1]
-LECTURES = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 WIDTH, HEIGHT = 1280, 720  # the projector the series is written for
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WIDGET_STATE = "application/vnd.jupyter.widget-state+json"
@@ -86,7 +78,16 @@ Reveal.on("slidechanged", function (event) {
 """.replace("@WIDTH@", str(WIDTH)).replace("@HEIGHT@", str(HEIGHT))
 
 
-# --------------------------------------------------------------------------- static decks
+
+
+def root() -> Path:
+    """The repository this package sits in (its notebooks/ and slides/)."""
+    return Path(__file__).resolve().parents[1]
+
+
+def lectures() -> list[Path]:
+    """The lecture notebooks, ``notebooks/NN_<name>.ipynb``, in order."""
+    return sorted((root() / "notebooks").glob("[0-9][0-9]_*.ipynb"))
 
 
 def _widget_pictures(nb: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -175,15 +176,18 @@ def exporter(template_dir: Path):
     return SlidesExporter(config=config)
 
 
-def build(notebooks: list[Path] | None = None, out: Path | str = ROOT / "slides") -> list[Path]:
-    """Write ``out/<notebook>.slides.html`` for each notebook (default: every lecture) and the assets."""
-    out = Path(out)
+def build(notebooks: list[Path] | None = None, out: Path | str | None = None) -> list[Path]:
+    """Write ``out/<notebook>.slides.html`` for each notebook (default: every lecture) and the assets.
+
+    ``out`` is ``slides/`` in the repository by default.
+    """
+    out = root() / "slides" if out is None else Path(out)
     out.mkdir(parents=True, exist_ok=True)
     copy_assets(out)
     written = []
     with tempfile.TemporaryDirectory() as tmp:
         slides = exporter(Path(tmp))
-        for path in notebooks if notebooks is not None else LECTURES:
+        for path in notebooks if notebooks is not None else lectures():
             nb = _widget_pictures(nbformat.read(path, as_version=4))
             body, _ = slides.from_notebook_node(nb, resources={"metadata": {"name": path.stem}})
             target = out / f"{path.stem}.slides.html"
@@ -195,9 +199,10 @@ def build(notebooks: list[Path] | None = None, out: Path | str = ROOT / "slides"
 def run(argv: list[str] | None) -> int:
     parser = argparse.ArgumentParser(prog="python -m flappy.slides",
                                      description="write one offline reveal.js deck per lecture notebook")
-    parser.add_argument("out", nargs="?", type=arguments.path_type, default=ROOT / "slides",
+    parser.add_argument("out", nargs="?", type=arguments.path_type, default=None,
                         help="the folder to write the decks into (default: slides/ in the repository)")
     args = parser.parse_args(argv)
+    args.out = root() / "slides" if args.out is None else args.out
     try:
         files.check_writable(args.out, f"OUT {args.out}")
     except OSError as error:
@@ -209,39 +214,6 @@ def run(argv: list[str] | None) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     return files.run_tool("python -m flappy.slides", lambda: run(argv))
-
-
-# --------------------------------------------------------------------------- live deck in JupyterLab
-
-try:
-    from jupyter_server.services.contents.largefilemanager import AsyncLargeFileManager
-except ImportError:  # the package alone, without the dev tools: no server, nothing to fix
-    AsyncLargeFileManager = None
-
-if AsyncLargeFileManager is not None:
-
-    class DeckContentsManager(AsyncLargeFileManager):
-        """JupyterLab's file manager, with ``slide_type: "-"`` hidden from the browser (see the module docstring).
-
-        Turn it on with ``--ServerApp.contents_manager_class=flappy.slides.DeckContentsManager``.
-        """
-
-        async def get(self, path, content=True, type=None, format=None, **kwargs):
-            model = await super().get(path, content=content, type=type, format=format, **kwargs)
-            if model.get("type") == "notebook" and model.get("content"):
-                for cell in model["content"]["cells"]:
-                    show = cell["metadata"].get("slideshow", {})
-                    if show.get("slide_type") == "-":
-                        del show["slide_type"]
-            return model
-
-        async def save(self, model, path=""):
-            if model.get("type") == "notebook" and model.get("content"):
-                cells = model["content"].get("cells", [])
-                if any("slideshow" in cell.get("metadata", {}) for cell in cells):
-                    for cell in cells:
-                        cell.setdefault("metadata", {}).setdefault("slideshow", {}).setdefault("slide_type", "-")
-            return await super().save(model, path)
 
 
 if __name__ == "__main__":

@@ -2,14 +2,13 @@
 
 import asyncio
 import re
-from pathlib import Path
 
 import nbformat
 import pytest
 
-from flappy import slides
+from flappy import live_deck, slides
 
-NOTEBOOKS = slides.LECTURES
+NOTEBOOKS = slides.lectures()
 REMOTE = re.compile(r"<(?:script|link)\b[^>]*\b(?:src|href)\s*=\s*[\"']?(?:https?:)?//", re.I)
 LOCAL = re.compile(r"<(?:script|link)\b[^>]*\b(?:src|href)\s*=\s*[\"']([^\"'#?]+)", re.I)
 TRUE_FALSE = re.compile(r"^\s*(True|False)\s*$")
@@ -73,7 +72,7 @@ def test_the_deck_file_manager_hides_dash_and_writes_it_back(tmp_path):
     nb.cells = [nbformat.v4.new_markdown_cell("# t", metadata={"slideshow": {"slide_type": "slide"}}),
                 nbformat.v4.new_code_cell("1", metadata={"slideshow": {"slide_type": "-"}})]
     nbformat.write(nb, tmp_path / "n.ipynb")
-    manager = slides.DeckContentsManager(root_dir=str(tmp_path))
+    manager = live_deck.DeckContentsManager(root_dir=str(tmp_path))
 
     model = asyncio.run(manager.get("n.ipynb"))
     kinds = [cell["metadata"]["slideshow"].get("slide_type") for cell in model["content"]["cells"]]
@@ -85,7 +84,12 @@ def test_the_deck_file_manager_hides_dash_and_writes_it_back(tmp_path):
     assert [cell.metadata.slideshow.slide_type for cell in saved.cells] == ["slide", "-", "-"]
 
 
+def test_make_setup_turns_the_deck_file_manager_on():
+    makefile = (slides.root() / "Makefile").read_text()
+    assert '"contents_manager_class": "flappy.live_deck.DeckContentsManager"' in makefile
+
+
 def test_make_slides_writes_one_deck_per_lecture():
-    makefile = (Path(slides.ROOT) / "Makefile").read_text()
+    makefile = (slides.root() / "Makefile").read_text()
     assert "python -m flappy.slides slides" in makefile
-    assert "/slides/" in (Path(slides.ROOT) / ".gitignore").read_text()
+    assert "/slides/" in (slides.root() / ".gitignore").read_text()

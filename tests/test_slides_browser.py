@@ -96,7 +96,7 @@ def _offline_page(browser, url):
     return context, page, refused
 
 
-@pytest.mark.parametrize("name", [path.stem for path in slides.LECTURES])
+@pytest.mark.parametrize("name", [path.stem for path in slides.lectures()])
 def test_every_slide_fits_1280x720(browser, decks, name):
     context, page, refused = _offline_page(browser, decks[name].as_uri())
     try:
