@@ -1,73 +1,79 @@
 """flappy: behavior cloning on a small physics-based Flappy Bird task.
 
 The support package of the notebook series: ``import flappy as fb``.
-Importing it registers the environment id ``flappy/FlappyBird-v0``.
+
+Every name below is imported on first use (``fb.train`` loads :mod:`flappy.train`,
+``fb.plots`` the plots), so that the tools that need neither torch nor Gymnasium
+(``python -m flappy.exercises``, ``python -m flappy.slides``) load neither.
+The environment id ``flappy/FlappyBird-v0`` (``fb.ENV_ID``) is registered with
+Gymnasium by :mod:`flappy.env`: at ``import flappy`` when Gymnasium is loaded
+already (``import gymnasium`` first, as notebook 01 does), else on the first use
+of ``fb.ENV_ID``, an env, or anything that steps one.
 """
 
 import importlib
-
-import gymnasium as gym
-
-from flappy import recipes
-from flappy.dagger import dagger
-from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, Demos, collect_demos, window_chunks
-from flappy.env import MAX_STEPS, FlappyBirdEnv
-from flappy.evaluate import EvalResult, evaluate, evaluate_expert, predict
-from flappy.expert import DeterministicExpert, Expert
-from flappy.flow import FlowMatchingPolicy, flow_matching_loss
-from flappy.losses import mse_loss
-from flappy.policies import BCPolicy
-from flappy.rollout import Episode
-from flappy.train import History, train
-from flappy.vector_env import FlappyBirdVectorEnv
+import importlib.util
+import sys
+import types
 
 __version__ = "0.1.0"
 
-ENV_ID = "flappy/FlappyBird-v0"
+# name -> the module that holds it (one home per name; this table only points there)
+_HOMES = {
+    "ACTION_CHUNK": "chunking",
+    "EXECUTE_STEPS": "chunking",
+    "BCPolicy": "policies",
+    "Demos": "data",
+    "collect_demos": "data",
+    "window_chunks": "data",
+    "DeterministicExpert": "expert",
+    "Expert": "expert",
+    "ENV_ID": "env",
+    "MAX_STEPS": "env",
+    "FlappyBirdEnv": "env",
+    "FlappyBirdVectorEnv": "vector_env",
+    "Episode": "rollout",
+    "EvalResult": "evaluate",
+    "evaluate": "evaluate",
+    "evaluate_expert": "evaluate",
+    "predict": "evaluate",
+    "FlowMatchingPolicy": "flow",
+    "flow_matching_loss": "flow",
+    "History": "train",
+    "train": "train",
+    "dagger": "dagger",
+    "mse_loss": "losses",
+}
 
-if ENV_ID not in gym.registry:
-    gym.register(
-        id=ENV_ID,
-        entry_point="flappy.env:FlappyBirdEnv",
-        vector_entry_point="flappy.vector_env:FlappyBirdVectorEnv",
-        max_episode_steps=MAX_STEPS,
-    )
-
-# Imported on first use, so that `python -m flappy` and the tests of the core do
-# not pay for matplotlib and ipywidgets: fb.plots, fb.widgets, fb.checks, fb.exercises, fb.figures,
-# and fb.controls (the committed measurements), fb.crashes (where an episode crashed).
-_LAZY_MODULES = {"checks", "controls", "crashes", "exercises", "figures", "plots", "widgets"}
+if "gymnasium" in sys.modules:  # registering then costs nothing, and gym.make("flappy/FlappyBird-v0") works at once
+    importlib.import_module("flappy.env")
 
 
 def __getattr__(name: str):
-    if name in _LAZY_MODULES:
-        return importlib.import_module(f"flappy.{name}")
+    if name in _HOMES:
+        return getattr(importlib.import_module(f"flappy.{_HOMES[name]}"), name)
+    if not name.startswith("_") and importlib.util.find_spec(f"flappy.{name}") is not None:
+        return importlib.import_module(f"flappy.{name}")  # a module: fb.recipes, fb.plots, fb.checks, fb.env, ...
     raise AttributeError(f"module 'flappy' has no attribute {name!r}")
 
 
-__all__ = [
-    "ACTION_CHUNK",
-    "BCPolicy",
-    "ENV_ID",
-    "EXECUTE_STEPS",
-    "MAX_STEPS",
-    "Demos",
-    "Episode",
-    "EvalResult",
-    "History",
-    "DeterministicExpert",
-    "Expert",
-    "FlappyBirdEnv",
-    "FlappyBirdVectorEnv",
-    "FlowMatchingPolicy",
-    "collect_demos",
-    "dagger",
-    "evaluate",
-    "evaluate_expert",
-    "flow_matching_loss",
-    "mse_loss",
-    "predict",
-    "recipes",
-    "train",
-    "window_chunks",
-]
+class _Package(types.ModuleType):
+    """This package, where ``fb.train``, ``fb.evaluate`` and ``fb.dagger`` stay the functions.
+
+    Importing a submodule binds it to its name on the package, which would hide
+    the function of that name; those three names are looked up in their homes instead.
+    """
+
+    def __setattr__(self, name: str, value: object) -> None:
+        if not (name in _HOMES and isinstance(value, types.ModuleType)):
+            super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_HOMES])
+
+
+__all__ = sorted(_HOMES) + ["recipes"]

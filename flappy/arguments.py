@@ -13,7 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
+from flappy.chunking import ACTION_CHUNK
+
 MAX_SEED = 2**32 - 1  # numpy and torch both accept seeds in [0, 2**32)
+RENDER_MODES = (None, "rgb_array")  # the envs draw frames with numpy, or not at all
 
 
 def positive_int(name: str, value: object, *, or_none: bool = False) -> int:
@@ -74,6 +77,37 @@ def actions(name: str, value: object) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise ValueError(f"{name} must be finite numbers in [0, 1], got {array[~np.isfinite(array)][:3]}")
     return array
+
+
+def step_targets(name: str, value: object, num_envs: int | None) -> np.ndarray:
+    """An env step's action as ``(n,)`` float64 targets clamped to [0, 1], else a ValueError saying what to pass.
+
+    One target for the single env (``num_envs`` None: a float or shape ``(1,)``),
+    one per sub-env for the vector env (``(num_envs,)`` or ``(num_envs, 1)``);
+    a whole chunk is refused with how to execute it one step at a time.
+    """
+    a = actions(name, value)
+    if num_envs is None:
+        if a.size != 1:
+            raise ValueError(
+                f"step takes one target y in [0, 1] (a float, or shape (1,)), got shape "
+                f"{a.shape}; to execute an action chunk, pass its targets to step one at a time"
+            )
+        a = a.reshape(1)
+    elif a.shape not in ((num_envs,), (num_envs, 1)):
+        raise ValueError(
+            f"step takes one target per sub-env, shape ({num_envs},) or ({num_envs}, 1), got "
+            f"shape {a.shape}; to execute action chunks, pass column k of the (num_envs, {ACTION_CHUNK}) "
+            "chunks at the k-th step"
+        )
+    return np.clip(a.reshape(-1), 0.0, 1.0)
+
+
+def render_mode(name: str, value: object) -> str | None:
+    """``value`` if it is a render mode of the envs (None or ``"rgb_array"``), else a ValueError naming ``name``."""
+    if value not in RENDER_MODES:
+        raise ValueError(f"{name} must be None or 'rgb_array', got {value!r}")
+    return value
 
 
 def policy_module(name: str, value: object) -> object:

@@ -19,12 +19,12 @@ import numpy as np
 
 from flappy import __version__, arguments, files
 from flappy.dagger import DAGGER_EPOCHS, DAGGER_ROLLOUT_EPISODES, DAGGER_ROUNDS, RELABELERS
-from flappy.evaluate import EVAL_SEED, EvalResult
+from flappy.env import MAX_STEPS
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult
 from flappy.flow import SAMPLE_STEPS
 from flappy.physics import CRASH_CAUSES, DIFFICULTIES
 from flappy.recipes import (
     DEMO_EPISODES,
-    EVAL_EPISODES,
     FLOW_DEMO_EPISODES,
     FLOW_EPOCHS,
     bc_recipe,
@@ -121,7 +121,7 @@ def format_table(label: str, result: EvalResult) -> str:
     """The result as a small plain-text table."""
     lines = [
         f"{label} on {result.difficulty}, {len(result.lengths)} episodes",
-        f"  episode length  {result.mean:7.1f} ± {result.std:.1f}  (cap 1000)",
+        f"  episode length  {result.mean:7.1f} ± {result.std:.1f}  (cap {MAX_STEPS})",
         f"  success rate    {result.success_rate:7.0%}",
         "  crash causes",
     ]

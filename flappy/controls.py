@@ -34,13 +34,14 @@ from pathlib import Path
 import numpy as np
 
 from flappy import crashes, files
+from flappy.chunking import ACTION_CHUNK
 from flappy.dagger import dagger
-from flappy.data import ACTION_CHUNK, demos_from_episodes, run_expert
-from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
+from flappy.data import demos_from_episodes, run_expert
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
-from flappy.recipes import DEMO_EPISODES, EVAL_EPISODES, FLOW_DEMO_EPISODES, bc_recipe, dagger_recipe, flow_recipe
+from flappy.recipes import DEMO_EPISODES, FLOW_DEMO_EPISODES, bc_recipe, dagger_recipe, flow_recipe
 from flappy.train import DEFAULT_BATCH_SIZE, DEFAULT_EPOCHS, train
 
 SEEDS = (0, 1, 2, 3, 4)

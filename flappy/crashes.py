@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flappy import physics as ph
-from flappy.data import EXECUTE_STEPS
+from flappy.chunking import EXECUTE_STEPS
 from flappy.evaluate import predict
 from flappy.expert import COMMIT_DISTANCE
 from flappy.rollout import Episode

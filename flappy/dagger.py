@@ -24,12 +24,13 @@ from torch import nn
 
 from flappy import arguments
 from flappy import physics as ph
-from flappy.data import ACTION_CHUNK, Demos
-from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
+from flappy.chunking import ACTION_CHUNK
+from flappy.data import Demos
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
 from flappy.rollout import Episode
-from flappy.train import History, LossFn, train
+from flappy.train import DEFAULT_LR, History, LossFn, train
 
 RELABELERS = ("deterministic", "stochastic")
 ROLLOUT_SEED = 2000  # DAgger's own rollouts are seeded 2000, 2001, ...: never the evaluation's 1000 + i
@@ -192,11 +193,11 @@ def dagger(
     rollout_episodes: int = DAGGER_ROLLOUT_EPISODES,
     epochs: int = DAGGER_EPOCHS,
     batch_size: int = DAGGER_BATCH_SIZE,
-    lr: float = 1e-3,
+    lr: float = DEFAULT_LR,
     reinit: bool = False,
     relabel_demos: bool = True,
     seed: int = 0,
-    eval_episodes: int = 50,
+    eval_episodes: int = EVAL_EPISODES,
     eval_seed: int = EVAL_SEED,
     progress: bool = False,
     loss_fn: LossFn = mse_loss,

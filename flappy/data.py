@@ -12,11 +12,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from flappy import arguments
-from flappy.expert import COMMIT_DISTANCE, DOUBLE_GAP_MIN, Expert
+from flappy.chunking import ACTION_CHUNK
+from flappy.expert import (
+    Expert,
+    commit_mask,  # noqa: F401  (notebooks 02, 06, 07 import it from here; its home is expert)
+)
 from flappy.rollout import Episode, rollout
-
-ACTION_CHUNK = 20  # targets predicted per policy query
-EXECUTE_STEPS = 10  # of those, executed before the policy is queried again
 
 
 def window_chunks(actions: np.ndarray, chunk: int = ACTION_CHUNK) -> np.ndarray:
@@ -68,25 +69,6 @@ class Demos:
             f"Demos({self.difficulty!r}: {len(self.episodes)} episodes, states {self.states.shape}, "
             f"action chunks {self.actions.shape})"
         )
-
-
-def commit_mask(states: np.ndarray, window: float = 0.03) -> np.ndarray:
-    """Which states sit at a double-gap pipe just inside the commit distance.
-
-    There the hard-mode expert has just flipped its coin, so the chunks that
-    follow these states split between the two gaps: the multimodality.
-
-    Args:
-        states: ``(N, 4)`` observations.
-        window: how far inside ``COMMIT_DISTANCE`` (in units of dist_to_pipe).
-
-    Returns:
-        ``(N,)`` bool: double gap and ``COMMIT_DISTANCE - window <= dist < COMMIT_DISTANCE``.
-    """
-    states = np.asarray(states)
-    dist, gap1, gap2 = states[:, 0], states[:, 1], states[:, 2]
-    double = gap2 - gap1 > DOUBLE_GAP_MIN
-    return double & (dist < COMMIT_DISTANCE) & (dist >= COMMIT_DISTANCE - window)
 
 
 def demos_from_episodes(

@@ -15,19 +15,13 @@ from gymnasium import spaces
 
 from flappy import arguments
 from flappy import physics as ph
+from flappy.plots.screen import render_frame
 from flappy.world import World
 
-MAX_STEPS = 1000
+ENV_ID = "flappy/FlappyBird-v0"  # registered at the end of this module
+MAX_STEPS = 1000  # the step cap: reaching it counts as success
 OBS_NAMES = ("dist_to_pipe", "gap1_y", "gap2_y", "bird_y")
-RENDER_MODES = (None, "rgb_array")
 
-SKY = np.array([112, 197, 206], dtype=np.uint8)
-PIPE_GREEN = np.array([84, 160, 52], dtype=np.uint8)
-BIRD_YELLOW = np.array([250, 200, 40], dtype=np.uint8)
-# The rules test the bird's centre against a 75 px opening; a body of radius 15
-# then stays inside an opening 30 px taller. Openings are drawn that tall, so the
-# drawn bird never overlaps a drawn pipe unless it crashed.
-DRAWN_GAP_HALF = ph.GAP_HALF + ph.BIRD_RADIUS
 
 def observation_space() -> spaces.Box:
     """The space of one observation: every value the env can emit is inside it."""
@@ -36,92 +30,17 @@ def observation_space() -> spaces.Box:
     return spaces.Box(low, high, dtype=np.float32)
 
 
-def _check_render_mode(render_mode: str | None) -> str | None:
-    if render_mode not in RENDER_MODES:
-        raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-    return render_mode
-
-
-def _check_max_episode_steps(max_episode_steps: Any) -> int | None:
-    return arguments.positive_int("max_episode_steps", max_episode_steps, or_none=True)
-
-
-def _check_seed(seed: Any, room: int = 0) -> int | None:
-    return arguments.seed("seed", seed, room, or_none=True)
-
-
 class ResetNeeded(gym.error.ResetNeeded, RuntimeError):
     """Gymnasium's order error (step or render before reset); a RuntimeError too."""
-
-
-def _check_targets(action: Any, num_envs: int | None) -> np.ndarray:
-    """Turn an action into ``(n,)`` float64 targets clamped to [0, 1], or raise."""
-    a = arguments.actions("action", action)
-    if num_envs is None:
-        if a.size != 1:
-            raise ValueError(
-                f"step takes one target y in [0, 1] (a float, or shape (1,)), got shape "
-                f"{a.shape}; to execute an action chunk, pass its targets to step one at a time"
-            )
-        a = a.reshape(1)
-    elif a.shape not in ((num_envs,), (num_envs, 1)):
-        raise ValueError(
-            f"step takes one target per sub-env, shape ({num_envs},) or ({num_envs}, 1), got "
-            f"shape {a.shape}; to execute action chunks, pass column k of the (num_envs, 20) "
-            "chunks at the k-th step"
-        )
-    return np.clip(a.reshape(-1), 0.0, 1.0)
 
 
 def warn_no_render_mode(env: gym.Env | gym.vector.VectorEnv) -> None:
     """Gymnasium's warning for ``render()`` without a render mode (as its classic-control envs give it)."""
     gym.logger.warn(
         "You are calling render method without specifying any render mode. You can specify the render_mode at "
-        f'initialization, e.g. gym.make("{env.spec.id if env.spec else "flappy/FlappyBird-v0"}", '
+        f'initialization, e.g. gym.make("{env.spec.id if env.spec else ENV_ID}", '
         'render_mode="rgb_array")'
     )
-
-
-def pipe_pixels(gaps: np.ndarray, t: int) -> np.ndarray:
-    """``(SCREEN_HEIGHT, SCREEN_WIDTH)`` bool: where pipes are drawn after ``t`` steps.
-
-    Pipe ``k`` fills columns ``[x_k - 30, x_k + 30)`` except its openings, drawn
-    ``DRAWN_GAP_HALF`` (52.5 px) either side of each gap centre.
-
-    Args:
-        gaps: ``(P, 2)`` gap centres of this episode's pipes, px (NaN rows: not spawned).
-        t: steps since reset.
-    """
-    solid = np.zeros((ph.SCREEN_HEIGHT, ph.SCREEN_WIDTH), dtype=bool)
-    rows = np.arange(ph.SCREEN_HEIGHT)
-    for k in range(len(gaps)):
-        left = int(ph.pipe_x(k, t)) - ph.PIPE_HALF_WIDTH
-        cols = slice(max(left, 0), min(left + ph.PIPE_WIDTH, ph.SCREEN_WIDTH))
-        if cols.start >= cols.stop or np.isnan(gaps[k, 0]):
-            continue
-        wall = (np.abs(rows - gaps[k, 0]) > DRAWN_GAP_HALF) & (np.abs(rows - gaps[k, 1]) > DRAWN_GAP_HALF)
-        solid[wall, cols] = True
-    return solid
-
-
-def bird_pixels(y: float) -> np.ndarray:
-    """``(SCREEN_HEIGHT, SCREEN_WIDTH)`` bool: the bird's disc (pixels strictly within its radius)."""
-    yy, xx = np.ogrid[: ph.SCREEN_HEIGHT, : ph.SCREEN_WIDTH]
-    return (yy - y) ** 2 + (xx - ph.BIRD_X) ** 2 < ph.BIRD_RADIUS**2
-
-
-def render_frame(y: float, gaps: np.ndarray, t: int) -> np.ndarray:
-    """Draw one frame with numpy: ``(SCREEN_HEIGHT, SCREEN_WIDTH, 3)`` uint8.
-
-    Args:
-        y: the bird's height, px. gaps: ``(P, 2)`` gap centres of this episode's
-        pipes, px. t: steps since reset.
-    """
-    frame = np.empty((ph.SCREEN_HEIGHT, ph.SCREEN_WIDTH, 3), dtype=np.uint8)
-    frame[:] = SKY
-    frame[pipe_pixels(gaps, t)] = PIPE_GREEN
-    frame[bird_pixels(y)] = BIRD_YELLOW
-    return frame
 
 
 class FlappyBirdEnv(gym.Env):
@@ -228,15 +147,15 @@ class FlappyBirdEnv(gym.Env):
         max_episode_steps: int | None = MAX_STEPS,
     ):
         self.difficulty = ph.check_difficulty(difficulty)
-        self.render_mode = _check_render_mode(render_mode)
-        self.max_episode_steps = _check_max_episode_steps(max_episode_steps)
+        self.render_mode = arguments.render_mode("render_mode", render_mode)
+        self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps, or_none=True)
         self.observation_space = observation_space()
         self.action_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
         self._world = World(difficulty, 1)
         self._needs_reset = self._never_reset = True
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        super().reset(seed=_check_seed(seed))
+        super().reset(seed=arguments.seed("seed", seed, or_none=True))
         self._world = World(self.difficulty, 1)
         self._world.reset(0, self.np_random)
         self._needs_reset = self._never_reset = False
@@ -245,7 +164,7 @@ class FlappyBirdEnv(gym.Env):
     def step(self, action):
         if self._needs_reset:
             raise ResetNeeded("call reset() before step(), and again after an episode ends")
-        targets = _check_targets(action, None)
+        targets = arguments.step_targets("action", action, None)
         causes, rewards = self._world.step(targets, np.array([0]), [self.np_random])
         terminated = bool(causes[0])
         t = int(self._world.t[0])
@@ -282,3 +201,12 @@ class FlappyBirdEnv(gym.Env):
 
     def _info(self) -> dict[str, Any]:
         return {key: value[0].item() for key, value in self._world.info().items()}
+
+
+if ENV_ID not in gym.registry:
+    gym.register(
+        id=ENV_ID,
+        entry_point="flappy.env:FlappyBirdEnv",
+        vector_entry_point="flappy.vector_env:FlappyBirdVectorEnv",
+        max_episode_steps=MAX_STEPS,
+    )

@@ -16,13 +16,15 @@ import torch
 from torch import nn
 
 from flappy import arguments
+from flappy.chunking import ACTION_CHUNK, EXECUTE_STEPS
 from flappy.cpu import small_net_cpu
-from flappy.data import ACTION_CHUNK, EXECUTE_STEPS, run_expert
+from flappy.data import run_expert
 from flappy.env import MAX_STEPS
 from flappy.expert import Expert
 from flappy.physics import CRASH_CAUSES
 from flappy.rollout import Episode, rollout
 
+EVAL_EPISODES = 50  # the protocol: every policy is scored on the same 50 episodes
 EVAL_SEED = 1000  # evaluation episodes are seeded 1000, 1001, ...; demos use 0, 1, ...
 
 Policy = nn.Module | Callable[[np.ndarray], np.ndarray]
@@ -158,7 +160,7 @@ def check_policy(policy: object) -> Policy:
 def evaluate(
     policy: Policy,
     difficulty: str,
-    episodes: int = 50,
+    episodes: int = EVAL_EPISODES,
     seed: int = EVAL_SEED,
     chunk: int = ACTION_CHUNK,
     execute: int = EXECUTE_STEPS,
@@ -216,7 +218,9 @@ def evaluate(
     return _summarise(difficulty, result.lengths, result.crash_causes, result.episodes, max_steps)
 
 
-def evaluate_expert(expert: Expert, episodes: int = 50, seed: int = EVAL_SEED, record: bool = False) -> EvalResult:
+def evaluate_expert(
+    expert: Expert, episodes: int = EVAL_EPISODES, seed: int = EVAL_SEED, record: bool = False
+) -> EvalResult:
     """The expert's score under the same protocol: it picks a target at every step, in its own mode.
 
     Introduced in notebook 01. Episode ``i`` is seeded ``seed + i``, as in :func:`evaluate`.

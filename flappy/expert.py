@@ -19,6 +19,25 @@ DOUBLE_GAP_MIN = 0.05  # gap2_y - gap1_y above this marks a double-gap pipe (nor
 UNDECIDED, UPPER, LOWER = -1, 0, 1
 
 
+def commit_mask(states: np.ndarray, window: float = 0.03) -> np.ndarray:
+    """Which states sit at a double-gap pipe just inside the commit distance.
+
+    There the hard-mode expert has just flipped its coin, so the chunks that
+    follow these states split between the two gaps: the multimodality.
+
+    Args:
+        states: ``(N, 4)`` observations.
+        window: how far inside ``COMMIT_DISTANCE`` (in units of dist_to_pipe).
+
+    Returns:
+        ``(N,)`` bool: double gap and ``COMMIT_DISTANCE - window <= dist < COMMIT_DISTANCE``.
+    """
+    states = np.asarray(states)
+    dist, gap1, gap2 = states[:, 0], states[:, 1], states[:, 2]
+    double = gap2 - gap1 > DOUBLE_GAP_MIN
+    return double & (dist < COMMIT_DISTANCE) & (dist >= COMMIT_DISTANCE - window)
+
+
 class Expert:
     """The demonstrator: aims at the next opening, smoothing its target.
 

@@ -32,12 +32,12 @@ from PIL import Image
 
 from flappy import arguments, files
 from flappy.dagger import DaggerResult, dagger
-from flappy.evaluate import EvalResult, evaluate, evaluate_expert
+from flappy.evaluate import EVAL_EPISODES, EvalResult, evaluate, evaluate_expert
 from flappy.expert import Expert
 from flappy.plots import chunking, controller, escape, frames, losses, task, trap
 from flappy.plots import flow as flow_plots
 from flappy.plots.base import SLIDE_DPI, SLIDE_STYLE
-from flappy.recipes import EVAL_EPISODES, Run, bc_recipe, flow_recipe
+from flappy.recipes import Run, bc_recipe, flow_recipe
 
 FIGURES_DIR = Path(__file__).resolve().parent.parent / "figures"
 DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px

@@ -25,7 +25,7 @@ import torch
 from torch import nn
 
 from flappy import arguments
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 # Euler steps from noise to a chunk. One step returns x0 + v(x0, 0), which is
 # about the mean chunk: the MSE answer again. Measured on the recipe's hard-mode

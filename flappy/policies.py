@@ -9,7 +9,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 
 class BCPolicy(nn.Module):

@@ -24,12 +24,12 @@ from flappy.dagger import (
     dagger,
 )
 from flappy.data import Demos, collect_demos
-from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.flow import SAMPLE_STEPS, FlowMatchingPolicy, PairFn, flow_matching_loss, flow_pair
 from flappy.losses import mse_loss
 from flappy.physics import check_difficulty
 from flappy.policies import BCPolicy
-from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
+from flappy.train import DEFAULT_EPOCHS, DEFAULT_LR, History, LossFn, train
 
 # Ten expert episodes (9,810 pairs), 15 epochs of batch 256: about 580 Adam steps, a second or two on a
 # laptop CPU. Measured over training seeds 0-4 on the course's task: easy 888-934, hard 373-496 with 93-100%
@@ -38,7 +38,6 @@ from flappy.train import DEFAULT_EPOCHS, History, LossFn, train
 # midpoint during the 200-step hover before it (the expert hovers exactly there, so the data never shows
 # a bird off it) and crashes there, above or below both openings, before it ever meets the wall.
 DEMO_EPISODES = 10
-EVAL_EPISODES = 50
 
 
 @dataclass
@@ -192,8 +191,8 @@ def dagger_recipe(
         :class:`EvalResult` per round, BC first), ``.result`` (the last), ``.demos``.
     """
     _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed, make_policy)
-    check_dagger_arguments(relabeler, rounds, rollout_episodes, epochs, DAGGER_BATCH_SIZE, 1e-3, seed, eval_episodes,
-                           eval_seed)
+    check_dagger_arguments(relabeler, rounds, rollout_episodes, epochs, DAGGER_BATCH_SIZE, DEFAULT_LR, seed,
+                           eval_episodes, eval_seed)
     start = bc_recipe(difficulty, demo_episodes=demo_episodes, seed=seed, eval_episodes=None, progress=progress,
                       make_policy=make_policy, loss_fn=loss_fn)
     return dagger(

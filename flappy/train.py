@@ -27,6 +27,7 @@ from flappy.data import Demos
 # The BC recipe's training (flappy.recipes explains the choice): 15 passes over the demos in minibatches of 256.
 DEFAULT_EPOCHS = 15
 DEFAULT_BATCH_SIZE = 256
+DEFAULT_LR = 1e-3  # Adam's step size, in every recipe
 
 LossFn = Callable[[nn.Module, torch.Tensor, torch.Tensor], torch.Tensor]
 
@@ -109,7 +110,7 @@ def train(
     demos: Demos,
     epochs: int = DEFAULT_EPOCHS,
     batch_size: int = DEFAULT_BATCH_SIZE,
-    lr: float = 1e-3,
+    lr: float = DEFAULT_LR,
     seed: int = 0,
     progress: bool = True,
     reinit: bool = True,

@@ -15,17 +15,8 @@ from gymnasium.vector.utils import batch_space
 
 from flappy import arguments
 from flappy import physics as ph
-from flappy.env import (
-    MAX_STEPS,
-    ResetNeeded,
-    _check_max_episode_steps,
-    _check_render_mode,
-    _check_seed,
-    _check_targets,
-    observation_space,
-    render_frame,
-    warn_no_render_mode,
-)
+from flappy.env import MAX_STEPS, ResetNeeded, observation_space, warn_no_render_mode
+from flappy.plots.screen import render_frame
 from flappy.world import World
 
 
@@ -63,8 +54,8 @@ class FlappyBirdVectorEnv(VectorEnv):
     ):
         self.num_envs = arguments.positive_int("num_envs", num_envs)
         self.difficulty = ph.check_difficulty(difficulty)
-        self.render_mode = _check_render_mode(render_mode)
-        self.max_episode_steps = _check_max_episode_steps(max_episode_steps)
+        self.render_mode = arguments.render_mode("render_mode", render_mode)
+        self.max_episode_steps = arguments.positive_int("max_episode_steps", max_episode_steps, or_none=True)
         self.single_observation_space = observation_space()
         self.single_action_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
@@ -85,9 +76,9 @@ class FlappyBirdVectorEnv(VectorEnv):
 
     def _seeds(self, seed) -> list[int | None]:
         if not isinstance(seed, (list, tuple, np.ndarray)):
-            first = _check_seed(seed, room=self.num_envs - 1)  # sub-env i is seeded seed + i
+            first = arguments.seed("seed", seed, room=self.num_envs - 1, or_none=True)  # sub-env i is seeded seed + i
             return [None if first is None else first + i for i in range(self.num_envs)]
-        seeds = [_check_seed(s) for s in seed]
+        seeds = [arguments.seed("seed", s, or_none=True) for s in seed]
         if len(seeds) != self.num_envs:
             raise ValueError(f"reset got {len(seeds)} seeds for {self.num_envs} sub-envs")
         return seeds
@@ -105,7 +96,7 @@ class FlappyBirdVectorEnv(VectorEnv):
     def step(self, actions):
         if self._rngs is None:
             raise ResetNeeded("call reset() before step()")
-        targets = _check_targets(actions, self.num_envs)
+        targets = arguments.step_targets("action", actions, self.num_envs)
         causes = np.full(self.num_envs, "", dtype=object)
         rewards = np.zeros(self.num_envs)
         resetting = np.flatnonzero(self._autoreset)

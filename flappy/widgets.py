@@ -33,7 +33,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from flappy import physics as ph
-from flappy.data import ACTION_CHUNK, EXECUTE_STEPS
+from flappy.chunking import ACTION_CHUNK, EXECUTE_STEPS
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EVAL_SEED, Policy, evaluate
 from flappy.plots.base import MODES, SLIDE_DPI, SLIDE_STYLE

@@ -10,10 +10,10 @@ from gymnasium.utils.env_checker import check_env
 from gymnasium.vector import AutoresetMode
 
 import flappy as fb
-from flappy import env as fb_env
 from flappy import physics as ph
 from flappy.data import run_expert
 from flappy.env import OBS_NAMES
+from flappy.plots import screen
 
 DIFFICULTIES = ["easy", "hard"]
 
@@ -302,7 +302,7 @@ def test_the_drawn_bird_overlaps_a_drawn_pipe_only_when_it_crashed(difficulty):
             t = int(env._world.t[0])
             if ph.overlapping_pipe_index(t) < 0:
                 continue  # no pipe level with the bird
-            overlap = (fb_env.pipe_pixels(env.gaps, t) & fb_env.bird_pixels(env.bird_y)).any()
+            overlap = (screen.pipe_pixels(env.gaps, t) & screen.bird_pixels(env.bird_y)).any()
             assert overlap <= terminated, (seed, t)
 
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 import flappy as fb
-from flappy.data import commit_mask, run_expert
-from flappy.expert import LOWER, UPPER
+from flappy.data import run_expert
+from flappy.expert import LOWER, UPPER, commit_mask
 
 
 @pytest.mark.parametrize("difficulty", ["easy", "hard"])

@@ -157,7 +157,7 @@ def hard_flow():
 
 def first_commit_states(states: np.ndarray) -> np.ndarray:
     """Indices of the first commit state at each double-gap pipe: the step the hard expert flips its coin."""
-    commit = fb.data.commit_mask(states)
+    commit = fb.expert.commit_mask(states)
     return np.flatnonzero(commit & np.r_[True, ~commit[:-1]])
 
 

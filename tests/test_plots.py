@@ -171,7 +171,7 @@ def test_episode_player_advances_frames(hard):
 def test_episode_frame_draws_the_plan_in_front_of_the_bird(hard):
     episode = hard[3].episodes[0]
     t = frames.default_step(episode)
-    plain = fb.env.render_frame(float(episode.bird_y[t]), episode.gaps, t)
+    plain = fb.plots.screen.render_frame(float(episode.bird_y[t]), episode.gaps, t)
     frame = frames.episode_frame(episode, t)
     assert frame.shape == (ph.SCREEN_HEIGHT, ph.SCREEN_WIDTH, 3) and frame.dtype == np.uint8
     changed = np.flatnonzero(np.any(frame != plain, axis=2).any(axis=0))  # columns with overlays
@@ -225,7 +225,7 @@ def test_commit_targets_axes_and_title_come_from_the_chunk_ends(hard):
     ax = trap.plot_commit_targets(demos)
     assert ax.get_xlabel() == "commit states per 10 px"
     assert ax.get_ylabel() == "where the chunk ends (px)"
-    mask = fb.data.commit_mask(demos.states)
+    mask = fb.expert.commit_mask(demos.states)
     ends = trap._from_wall(demos.states[mask], demos.actions[mask, -1])
     upper, lower = np.mean(np.abs(ends + base.HALF) <= ph.GAP_HALF), np.mean(np.abs(ends - base.HALF) <= ph.GAP_HALF)
     assert upper + lower == pytest.approx(1.0), "the expert always ends a committed chunk in an opening"

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from flappy.checks.result import Incorrect, StudentRaised, call, checker, kind, shape_of
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 _T = torch.tensor([[0.0], [0.25], [0.5], [1.0]])  # (4, 1): the ends of the path and two points on it
 

@@ -31,7 +31,7 @@ from flappy.checks.policy_build import (
 )
 from flappy.checks.policy_trace import redraw
 from flappy.checks.result import Incorrect, NotAttempted, call, checker, kind
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 
 def _notes(policy: nn.Module, hidden: list[str]) -> str:

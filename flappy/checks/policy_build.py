@@ -17,7 +17,7 @@ import torch
 from torch import nn
 
 from flappy.checks.result import Incorrect, StudentRaised, call, kind, shape_of
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 STATE_DIM, HIDDEN = 4, 256
 LAYERS = (

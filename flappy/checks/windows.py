@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from flappy.checks.result import Incorrect, StudentRaised, call, checker, fmt, kind, shape_of
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 _T, _CHUNK = 8, 3  # the small counterexample: actions [0, 1, ..., 7], chunk 3 -> 6 windows
 _FIX = "Row `t` must be `actions[t : t + chunk]`, for every `t` where a full window fits."

@@ -2,6 +2,7 @@
 
 | module | notebook | what it draws |
 |---|---|---|
+| :mod:`flappy.plots.screen` | 01 | the game's own pixels (numpy only): what ``env.render()`` returns |
 | :mod:`flappy.plots.base` | all | the slide style, colours, axes, pipes, the bird, chunks; where a height lands |
 | :mod:`flappy.plots.task` | 01 | the screen at one step; easy against hard pipes |
 | :mod:`flappy.plots.controller` | 01 | the PD controller's step response |
@@ -15,12 +16,13 @@
 
 Every plot function takes ``ax=None``, draws on it (a new figure when None) and
 returns the Axes; none calls ``plt.show()`` or writes a file. A notebook names
-the module: ``fb.plots.trap.plot_bc_hits_the_wall(...)``.
+the module: ``fb.plots.trap.plot_bc_hits_the_wall(...)``. :mod:`flappy.plots.screen` draws no
+Axes: it is the game's frame as an array, which the envs' ``render()`` returns.
 """
 
 import importlib
 
-MODULES = ("base", "task", "controller", "chunking", "passages", "losses", "trap", "frames", "flow", "escape")
+MODULES = ("screen", "base", "task", "controller", "chunking", "passages", "losses", "trap", "frames", "flow", "escape")
 
 
 def __getattr__(name: str):

@@ -33,7 +33,7 @@ from matplotlib.patches import Circle, Rectangle
 from matplotlib.transforms import ScaledTranslation
 
 from flappy import physics as ph
-from flappy.env import BIRD_YELLOW, PIPE_GREEN, SKY
+from flappy.plots.screen import BIRD_YELLOW, PIPE_GREEN, SKY
 from flappy.rollout import Episode
 
 PIPE_COLOR, BIRD_COLOR = (tuple(c / 255) for c in (PIPE_GREEN, BIRD_YELLOW))

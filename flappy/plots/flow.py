@@ -12,8 +12,9 @@ from matplotlib import patheffects
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.data import Demos, commit_mask
+from flappy.data import Demos
 from flappy.evaluate import Policy, predict
+from flappy.expert import commit_mask
 from flappy.plots.base import (
     BC_COLOR,
     HALF,
@@ -35,7 +36,7 @@ END_WORDS = {"upper": "to the upper gap", "lower": "to the lower gap", "between"
 
 
 def commit_state(demos: Demos, index: int = 0) -> np.ndarray:
-    """The ``index``-th state of :func:`flappy.data.commit_mask`: at a double pipe, just inside the commit distance.
+    """The ``index``-th state of :func:`flappy.expert.commit_mask`: at a double pipe, just inside the commit distance.
 
     Introduced in notebook 07: there the expert has just flipped its coin, so its
     chunks split between the two gaps.

@@ -11,8 +11,8 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.env import render_frame
 from flappy.plots.base import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes, wrap
+from flappy.plots.screen import render_frame
 from flappy.rollout import Episode
 
 # RGB of the plan painted on a frame: executed targets (vermillion), discarded ones (white), the expert's
@@ -57,7 +57,7 @@ def _stamp(frame: np.ndarray, xs: np.ndarray, ys: np.ndarray, color: np.ndarray,
 def _centre_rule(frame: np.ndarray, gaps: np.ndarray, t: int) -> None:
     """Dashes where the collision rule puts each opening's edges for the bird's *centre* (gap ± 37.5 px).
 
-    The game draws openings 30 px taller than that (:data:`flappy.env.DRAWN_GAP_HALF`), so that the
+    The game draws openings 30 px taller than that (:data:`flappy.plots.screen.DRAWN_GAP_HALF`), so that the
     drawn bird's body fits; a target between a dash and the drawn green edge still crashes.
     """
     for k, centres in enumerate(gaps):

@@ -11,8 +11,10 @@ import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.data import Demos, commit_mask
+from flappy.data import Demos
+from flappy.env import MAX_STEPS
 from flappy.evaluate import EvalResult, Policy, predict
+from flappy.expert import commit_mask
 from flappy.plots.base import (
     ALT_COLOR,
     BC_COLOR,
@@ -163,7 +165,7 @@ def plot_commit_targets(demos: Demos, policy: Policy | None = None, ax: Axes | N
 
     Introduced in notebook 02 (the expert) and notebook 06 (with BC). A horizontal
     histogram, so its vertical axis is the picture's: where the chunk after each
-    state of :func:`flappy.data.commit_mask` ends (its last target), from the
+    state of :func:`flappy.expert.commit_mask` ends (its last target), from the
     wall's centre, in 10 px bins for both; the title gives the shares in each
     opening and in the wall (:func:`flappy.plots.base.gap_place`) and, as the
     coin is fair but flipped once per pipe, how many pipes went each way (:func:`coin_flips`).
@@ -205,7 +207,7 @@ def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes 
     """BC's 20-step chunk at one commit state against the expert's chunks at nearly that state.
 
     Introduced in notebook 06. The reference is the ``index``-th state of
-    :func:`flappy.data.commit_mask`; the expert's chunks are those from every
+    :func:`flappy.expert.commit_mask`; the expert's chunks are those from every
     commit state at the same distance to the pipe (one per double pipe), relative
     to their own wall, with the closest one of each branch in bold.
 
@@ -255,12 +257,13 @@ def plot_crash_causes(results: dict[str, EvalResult], ax: Axes | None = None) ->
     ax = new_axes(ax, (10.0, min(4.6, 1.6 + 0.9 * len(results))))
     names = list(results)[::-1]  # barh draws the first row at the bottom
     rows = [f"{n}\n{results[n].mean:.0f} ± {results[n].std:.0f} steps" for n in names]
-    table = {"reached 1000": np.array([len(results[n].lengths) - results[n].crashes for n in names])}
+    reached = f"reached {MAX_STEPS}"
+    table = {reached: np.array([len(results[n].lengths) - results[n].crashes for n in names])}
     table.update({c: np.array([results[n].crash_causes.get(c, 0) for n in names]) for c in ph.CRASH_CAUSES})
     colors = dict(zip(table, (OKABE_ITO["bluish green"], "0.4", "#8c564b", OKABE_ITO["reddish purple"], BC_COLOR)))
     left = np.zeros(len(names))
     for outcome, counts in table.items():
-        if outcome == "reached 1000" or counts.any():
+        if outcome == reached or counts.any():
             bars = ax.barh(rows, counts, left=left, color=colors[outcome], label=outcome.replace("_", " "))
             ax.bar_label(bars, [str(c) if c else "" for c in counts], label_type="center", color="white")
             left += counts
