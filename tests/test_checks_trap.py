@@ -25,7 +25,7 @@ RIGHT_TRAP = {
     "three_values": ("B", 225, "C"),
     "lower_case_and_punctuation": ({"a": "b.", "b": 225.0, "c": "(c)"},),
     "letter_with_words": ({"a": "B) two modes", "b": "225 px", "c": "C: the wall"},),
-    "option_text": ({"a": checks.trap.QUESTIONS["a"]["B"], "b": 225, "c": "c"},),
+    "option_text": ({"a": checks.trap_answers.QUESTIONS["a"]["B"], "b": 225, "c": "c"},),
     "rounded": ({"a": "B", "b": 224, "c": "C"},),
     "fraction_of_the_screen": ({"a": "B", "b": 0.5, "c": "C"},),
     "fraction_exact": ({"a": "B", "b": 225 / 448, "c": "C"},),

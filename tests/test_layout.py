@@ -1,6 +1,8 @@
 """The package's layout: data flows one way, every module stays readable in one sitting."""
 
 import ast
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -54,7 +56,12 @@ def test_no_module_imports_itself_back_through_a_circle():
 
 
 @pytest.mark.parametrize("module, forbidden", [
-    ("flappy.policies", {"flappy.flow", "flappy.train"}),
+    ("flappy.chunking", set(GRAPH) - {"flappy.chunking"}),
+    ("flappy.plots.screen", set(GRAPH) - {"flappy", "flappy.physics"}),
+    ("flappy.env", set(GRAPH) - {"flappy", "flappy.arguments", "flappy.physics", "flappy.plots.screen",
+                                 "flappy.world"}),
+    ("flappy.policies", {"flappy.data", "flappy.flow", "flappy.train"}),
+    ("flappy.flow", {"flappy.data", "flappy.train"}),
     ("flappy.losses", {"flappy.flow", "flappy.train"}),
     ("flappy.evaluate", {"flappy.flow", "flappy.train"}),
     ("flappy.train", {"flappy.evaluate", "flappy.flow"}),
@@ -76,3 +83,49 @@ def test_benchmarks_do_not_import_each_other():
         names = {a.name for n in ast.walk(tree) if isinstance(n, ast.Import) for a in n.names}
         names |= {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.module}
         assert not names & scripts, f"{path.name} imports another benchmark script"
+
+
+def test_no_module_imports_a_private_name_of_another():
+    for path in PACKAGE.rglob("*.py"):
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("flappy"):
+                private = [a.name for a in node.names if a.name.startswith("_") and not a.name.endswith("__")]
+                assert not private, f"{module_name(path)} imports {private} from {node.module}: give it a public home"
+
+
+def test_a_name_is_shared_across_folders_only_by_a_module_and_its_picture_or_check():
+    """``flappy.flow`` may have ``flappy.plots.flow`` (its picture) and ``flappy.checks.flow`` (its check)."""
+    by_name: dict[str, list[str]] = {}
+    for name in GRAPH:
+        if name.count(".") and not name.endswith("__main__"):
+            by_name.setdefault(name.rsplit(".", 1)[1], []).append(name)
+    for short, names in by_name.items():
+        if len(names) > 1:
+            assert f"flappy.{short}" in names, f"{names}: modules named alike in different folders"
+            others = set(names) - {f"flappy.{short}"}
+            assert others <= {f"flappy.plots.{short}", f"flappy.checks.{short}"}, names
+
+
+@pytest.mark.parametrize("module", ["flappy", "flappy.exercises", "flappy.slides", "flappy.live_deck"])
+def test_the_tools_that_need_neither_torch_nor_gymnasium_load_neither(module):
+    code = f"import sys, {module}; print(sorted(m for m in ('torch', 'gymnasium', 'matplotlib') if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          cwd=PACKAGE.parent)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]", f"import {module} loads {done.stdout.strip()}"
+
+
+def test_the_envs_draw_without_a_plotting_library():
+    code = "import sys, flappy.vector_env; print('matplotlib' in sys.modules)"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          cwd=PACKAGE.parent)
+    assert done.stdout.strip() == "False", done.stderr
+
+
+def test_every_name_of_the_package_is_found_in_its_home():
+    import flappy
+
+    for name, home in flappy._HOMES.items():
+        module = __import__(f"flappy.{home}", fromlist=[name])
+        assert getattr(flappy, name) is getattr(module, name), name
+    assert callable(flappy.train) and callable(flappy.evaluate) and callable(flappy.dagger)

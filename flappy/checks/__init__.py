@@ -30,7 +30,7 @@ from flappy.checks.minimiser import check_mse_minimiser
 from flappy.checks.policy import check_bc_policy
 from flappy.checks.reflection import reflection
 from flappy.checks.result import STATUSES, CheckResult
-from flappy.checks.trap import check_trap_answers
+from flappy.checks.trap_answers import check_trap_answers
 from flappy.checks.windows import check_window_chunks
 from flappy.checks.yours import NotFound, from_notebook, yours_or_reference
 
