@@ -14,6 +14,7 @@ import torch
 from torch import nn
 
 import flappy as fb
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED
 
 
 def tutorial_training(loader, epochs: int) -> nn.Module:
@@ -30,7 +31,8 @@ def tutorial_training(loader, epochs: int) -> nn.Module:
 
 
 def evaluate_one_at_a_time(
-    policy: nn.Module, difficulty: str, episodes: int = 50, seed: int = 1000, execute: int = fb.EXECUTE_STEPS
+    policy: nn.Module, difficulty: str, episodes: int = EVAL_EPISODES, seed: int = EVAL_SEED,
+    execute: int = fb.EXECUTE_STEPS,
 ) -> tuple[np.ndarray, list[str | None]]:
     """Each episode in its own ``FlappyBirdEnv``, seeded ``seed + i``.
 
