@@ -20,7 +20,7 @@ BIN := $(VENV)/bin
 SETUP := setup
 endif
 
-.PHONY: setup lab test lint execute figures controls exercises course slides bench clean
+.PHONY: setup lab test check lint execute figures controls exercises course slides bench clean
 
 setup: $(VENV)/.installed
 
@@ -52,9 +52,16 @@ LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
 lab: $(SETUP)            ## open the series in JupyterLab
 	$(BIN)/jupyter lab $(LAB_FLAGS) notebooks/
 
-test: $(SETUP)           ## unit tests, checker tests, notebook sync, nbval over every notebook
+# One pytest-xdist worker per core; pyproject.toml's --dist loadgroup keeps each notebook in one worker.
+WORKERS ?= auto
+
+test: $(SETUP)           ## everything: unit and checker tests, nbval over every notebook, the browser, real nbgrader
 	$(BIN)/python -m ruff check flappy tests benchmarks
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(WORKERS)
+
+check: $(SETUP)          ## the inner loop (under a minute): ruff, then the tests of the package and the checkers
+	$(BIN)/python -m ruff check flappy tests benchmarks
+	$(BIN)/python -m pytest -n $(WORKERS) -m "not slow" tests
 
 lint: $(SETUP)
 	$(BIN)/python -m ruff check flappy tests benchmarks

@@ -1,4 +1,4 @@
-"""Settings for the kernels that nbval starts to re-execute the lecture notebooks.
+"""Settings for the whole test run: the kernels nbval starts, and how pytest-xdist shares the work.
 
 At the repository root rather than in notebooks/, so that the folder students
 open in JupyterLab holds only the lessons.
@@ -9,9 +9,65 @@ inside every notebook run by ``pytest`` (``make test``), and nowhere else.
 
 import os
 
+import pytest
+
+# nbval waits this long for a cell's outputs once the kernel has replied (nbval's own default is 5 s);
+# a machine busy with other work can be slower than that without anything being wrong.
+OUTPUT_TIMEOUT = 60
+
+# The work units that take longest, started first so that no worker is left with one of them at the end:
+# a test whose node id contains an earlier entry starts earlier (measured with --durations on this 2-core
+# machine; the README's Speed section). Everything else follows in pytest's order.
+LONGEST_FIRST = (
+    "test_nbgrader_grades_blank_wrong_and_right_submissions[07",
+    "test_run_all_on_an_untouched_student_copy_completes[06_escaping",
+    "notebooks/07_escaping_the_trap.ipynb",
+    "tests/test_figures.py::test_committed_figures_match_the_code",
+    "tests/test_flow.py",
+    "test_nbgrader_grades_blank_wrong_and_right_submissions[0",
+    "tests/test_dagger.py",
+    "tests/test_exercises_sync.py",
+    "tests/test_lesson.py",
+    "tests/test_student_copies_run.py",
+    "notebooks/",
+    "tests/test_slides_browser.py",
+)
+
 
 def pytest_configure(config):
+    # One torch thread a process: the workers (one per core) and their kernels would otherwise each start a
+    # thread per core and spin against each other. fb.train and fb.evaluate use one thread anyway.
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
     # A progress bar writes to stderr, which nbval would compare; turn it off.
     os.environ.setdefault("TQDM_DISABLE", "1")
     # Plots render through the inline backend as PNG, which nbval does not compare.
     os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+
+
+def _shares_state_within_its_file(item: pytest.Item) -> bool:
+    """A notebook's cells run in order in one kernel; a test on a module-scoped fixture shares it with its file."""
+    if item.path.suffix == ".ipynb":
+        return True
+    fixtures = getattr(item, "_fixtureinfo", None)
+    defs = fixtures.name2fixturedefs.values() if fixtures is not None else ()
+    return any(d[-1].scope in ("module", "class", "package") for d in defs if d)
+
+
+def _rank(item: pytest.Item) -> int:
+    return next((i for i, key in enumerate(LONGEST_FIRST) if key in item.nodeid), len(LONGEST_FIRST))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_collection_modifyitems(config, items):
+    """Under ``--dist loadgroup``: one xdist group per file whose tests share state, the longest files first.
+
+    A test that shares nothing with its file (only function- or session-scoped
+    fixtures) stays a unit of its own, so a file of independent slow tests
+    (one notebook run each) spreads over the workers.
+    """
+    items.sort(key=_rank)  # stable: within a rank, pytest's order
+    for item in items:
+        if item.path.suffix == ".ipynb" and hasattr(item, "output_timeout"):
+            item.output_timeout = OUTPUT_TIMEOUT
+        if _shares_state_within_its_file(item):
+            item.add_marker(pytest.mark.xdist_group(item.path.relative_to(config.rootpath).as_posix()))

@@ -22,6 +22,7 @@ dependencies:
   - nbval>=0.11
   - nbgrader>=0.9.6
   - pytest
+  - pytest-xdist>=3.5  # make test and make check run on every core
   - ruff
   - pip
   - pip:

@@ -13,7 +13,8 @@ from flappy.physics import CRASH_CAUSES
 
 @pytest.fixture(scope="module")
 def hard_run():
-    return fb.recipes.bc_recipe("hard", seed=0, eval_episodes=None)
+    """A hard-mode BC policy trained briefly: its episodes reach the first pipes, and it trains in a second."""
+    return fb.recipes.bc_recipe("hard", seed=0, epochs=3, eval_episodes=None)
 
 
 def test_batched_evaluation_equals_one_episode_at_a_time(hard_run):

@@ -28,7 +28,12 @@ from flappy.exercises.strip import BEGIN_RE, END_RE, has_markers, lecturer_only
 
 REPO = Path(__file__).resolve().parents[1]
 NOTEBOOKS = REPO / "notebooks"
-CHEAP = ("02_imitation_and_the_expert", "04_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
+CHEAP = ("02_imitation_and_the_expert", "05_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
+
+
+# One nbgrader command grades one notebook, its cells each under EXECUTE_TIMEOUT; the longest (notebook 07,
+# answered) takes NN s on a quiet 2-core machine and NN s with the machine busy: 10x headroom on the busy figure.
+NBGRADER_TIMEOUT = 1800
 
 
 def grading(cell) -> dict:
@@ -106,19 +111,11 @@ def test_the_course_is_deterministic_and_covers_every_exercise(tmp_path, capsys)
 def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     done = subprocess.run(
-        [sys.executable, "-m", "nbgrader", *args], cwd=course, capture_output=True, text=True, env=env, timeout=1800
+        [sys.executable, "-m", "nbgrader", *args], cwd=course, capture_output=True, text=True, env=env,
+        timeout=NBGRADER_TIMEOUT,
     )
     assert done.returncode == 0, f"nbgrader {' '.join(args)}:\n{done.stdout}\n{done.stderr}"
     return done
-
-
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    pytest.importorskip("nbgrader")
-    root = tmp_path_factory.mktemp("course")
-    for source in write_course(NOTEBOOKS, root):
-        nbgrader(root, "generate_assignment", source.parent.name)
-    return root
 
 
 def _answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -169,39 +166,50 @@ ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
                if any(map(has_markers, nbformat.read(p, as_version=4).cells))]
 
 
+# Each submission is graded in a course of its own, so that pytest-xdist spreads the notebook runs over the
+# workers: autograding one submission executes its whole notebook (an unattempted exercise falls back to the
+# reference), and one assignment's three in a row were the longest unit of the suite.
+SUBMISSIONS = [(a, student) for a in ASSIGNMENTS for student in ("blank", "wrong", "answers")
+               if student != "wrong" or a in CHEAP]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("assignment", ASSIGNMENTS)
-def test_nbgrader_grades_blank_wrong_and_right_submissions(course, assignment):
+@pytest.mark.parametrize("assignment, student", SUBMISSIONS)
+def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment, student):
+    pytest.importorskip("nbgrader")
     from nbgrader.api import Gradebook
 
     started = time.perf_counter()
-    name = f"{assignment}.ipynb"
+    course, name = tmp_path / "course", f"{assignment}.ipynb"
+    write_course(NOTEBOOKS, course)
+    nbgrader(course, "generate_assignment", assignment)
     source = nbformat.read(course / "source" / assignment / name, as_version=4)
-    release = nbformat.read(course / "release" / assignment / name, as_version=4)
-    released_text = (course / "release" / assignment / name).read_text()
+    released = course / "release" / assignment / name
+    released_text = released.read_text()
     assert "### BEGIN SOLUTION" not in released_text and "### END SOLUTION" not in released_text
-    answered = _answered(nbformat.read(course / "release" / assignment / name, as_version=4), source)
     full = _points(source)
-    submissions = {"blank": (release, 0.0), "answers": (answered, full)}
-    if assignment in CHEAP:
-        wrong, spoiled = _wrong(_answered(nbformat.read(course / "release" / assignment / name, as_version=4), source))
-        submissions["wrong"] = (wrong, full - _points(source, after=spoiled))
-    for student, (nb, _) in submissions.items():
-        folder = course / "submitted" / student / assignment
-        folder.mkdir(parents=True, exist_ok=True)
-        nbformat.write(nb, folder / name)
-    nbgrader(course, "autograde", assignment)
+    if student == "blank":
+        nb, expected = nbformat.read(released, as_version=4), 0.0
+    elif student == "answers":
+        nb, expected = _answered(nbformat.read(released, as_version=4), source), full
+    else:
+        nb, spoiled = _wrong(_answered(nbformat.read(released, as_version=4), source))
+        expected = full - _points(source, after=spoiled)
+    folder = course / "submitted" / student / assignment
+    folder.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, folder / name)
+    nbgrader(course, "autograde", assignment, "--student", student)
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
-        scores = {student: gb.find_submission(assignment, student).code_score for student in submissions}
+        score = gb.find_submission(assignment, student).code_score
         # the maximum also counts code answers graded by hand (5.2's reflection), which autograde leaves at 0
         assert gb.find_assignment(assignment).max_code_score == full + _manual_code_points(source) and full > 0
-    assert scores == {student: expected for student, (_, expected) in submissions.items()}
-    if "wrong" in submissions:
-        assert 0 < scores["wrong"] < full or full - _points(source, after=spoiled) == 0
-    if assignment in CHEAP:
-        validated = nbgrader(course, "validate", str(course / "submitted" / "answers" / assignment / name))
+    assert score == expected
+    if student == "wrong":
+        assert 0 < score < full or expected == 0
+    if student == "answers" and assignment in CHEAP:
+        validated = nbgrader(course, "validate", str(folder / name))
         assert "Success! Your notebook passes all the tests." in validated.stdout, validated.stdout
-    print(f"{assignment}: {time.perf_counter() - started:.0f} s for {len(submissions)} submissions")
+    print(f"{assignment}, {student}: {time.perf_counter() - started:.0f} s")
 
 
 def test_the_config_sets_what_nbgrader_needs_to_run_unattended(tmp_path):

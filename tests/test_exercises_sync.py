@@ -211,10 +211,11 @@ def _make(target: str, root: Path) -> subprocess.CompletedProcess:
         cwd=root,
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=900,  # make execute runs every notebook: 56 s measured on a busy 2-core machine
     )
 
 
+@pytest.mark.slow  # runs make in a copy of the repository: 40-60 s each on a busy 2-core machine
 @pytest.mark.skipif(shutil.which("make") is None, reason="needs make")
 @pytest.mark.parametrize("target", ["exercises", "execute"])
 def test_make_targets_keep_a_students_work(tmp_path, target):

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_committed_figures_match_the_code():
     """Retrains BC on easy and hard, flow matching and DAgger (two relabellers) once, redraws every figure: ~40 s."""
     done = subprocess.run([sys.executable, "-m", "flappy.figures", "--check"], cwd=ROOT, capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=1800)  # 146 s measured on a busy 2-core machine
     assert done.returncode == 0, done.stderr + done.stdout
     assert "all match" in done.stdout
 

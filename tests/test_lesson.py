@@ -62,6 +62,7 @@ def test_the_committed_controls_are_current(capsys):
     assert controls.main(["--check"]) == 0, capsys.readouterr().err
 
 
+@pytest.mark.slow  # trains the BC recipe twice
 def test_the_same_seed_gives_the_same_lengths_run_after_run():
     runs = []
     for _ in range(2):

@@ -323,6 +323,18 @@ def test_bimodal_widget_sliders_never_move_each_other():
 CLAIMS = {"MSE's": "mean", "L1's": "median", "Both": "both"}
 
 
+def _mse_vs_l1_title(targets: np.ndarray, modes: tuple[float, float]) -> str:
+    """The title ``plot_mse_vs_l1`` sets, without drawing the figure (a test below holds the two equal)."""
+    return losses._minimisers_title(targets, float(targets.mean()), float(np.median(targets)), modes)
+
+
+@pytest.mark.parametrize("upper, lower, weight", [(40.0, 362.0, 0.6), (362.0, 40.0, 0.3), (224.0, 224.0, 0.5),
+                                                  (178.0, 224.0, 1.0), (86.0, 270.0, 0.5)])
+def test_the_mse_vs_l1_title_is_the_one_drawn(upper, lower, weight):
+    targets = losses.bimodal_targets(upper, lower, weight)
+    assert losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title() == _mse_vs_l1_title(targets, (upper, lower))
+
+
 @pytest.mark.parametrize("weight", [0.0, 0.3, 0.5, 0.6, 1.0])
 def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
     """Over a grid of the widget's slider states, the title names where the mean and the median land."""
@@ -332,8 +344,7 @@ def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
             lo, hi = sorted((upper, lower))
             mean, median = (base.PLACE_WORDS[str(base.gap_place(v, lo, hi))]
                             for v in (targets.mean(), np.median(targets)))
-            title = losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title()
-            plt.close("all")
+            title = _mse_vs_l1_title(targets, (upper, lower))
             first = title.split("\n")[0]
             if mean == median:
                 assert first.endswith(f"both land in {mean}") or first.endswith(f"guesses land in {mean}"), title

@@ -19,7 +19,7 @@ import pytest
 
 from flappy import slides
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]  # about a minute: Chromium opens every deck
 
 WIDTH, HEIGHT = slides.WIDTH, slides.HEIGHT
 CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
@@ -53,6 +53,11 @@ def _missing(reason):
     if os.environ.get("CI"):
         pytest.fail(f"CI must run the browser test, but {reason} (.ci/run installs chromium)")
     pytest.skip(f"{reason}: install chromium (apt-get install chromium) and `pip install playwright`")
+
+
+# A deck opens and lays out in 1-2 s on a quiet 2-core machine and under 10 s on a busy one (a deck's whole
+# test: 5-10 s); Playwright's own default for one step is 30 s.
+PAGE_TIMEOUT_MS = 120_000
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +94,9 @@ def _offline_page(browser, url):
 
     context.route("**/*", route)
     page = context.new_page()
+    page.set_default_timeout(PAGE_TIMEOUT_MS)
     page.goto(url)
-    page.wait_for_function("window.Reveal && Reveal.isReady()", timeout=20_000)
+    page.wait_for_function("window.Reveal && Reveal.isReady()")
     page.evaluate(f"Reveal.configure({{width: {WIDTH}, height: {HEIGHT}, margin: 0, minScale: 1, maxScale: 1,"
                   " transition: 'none', center: false}); Reveal.layout()")
     return context, page, refused

@@ -11,6 +11,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+CELL_TIMEOUT = 900  # seconds a cell; the longest (a training cell of the last notebook) took 90 s on a busy machine
 COPIES = sorted((Path(__file__).resolve().parents[1] / "notebooks" / "exercises").glob("[0-9][0-9]_*.ipynb"))
 
 
@@ -19,7 +20,8 @@ COPIES = sorted((Path(__file__).resolve().parents[1] / "notebooks" / "exercises"
 def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
     monkeypatch.setenv("TQDM_DISABLE", "1")
     nb = nbformat.read(path, as_version=4)
-    client = NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(path.parent)}})
+    client = NotebookClient(nb, timeout=CELL_TIMEOUT, startup_timeout=120, kernel_name="python3",
+                            resources={"metadata": {"path": str(path.parent)}})
     client.execute()  # raises CellExecutionError, naming the cell, on the first error
     banners = [o.get("text", "") for c in nb.cells if c.cell_type == "code" for o in c.get("outputs", [])
                if o.get("output_type") == "stream"]

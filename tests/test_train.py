@@ -59,8 +59,12 @@ def test_train_runs_an_edited_policy_forward(easy_demos):
 
 def test_train_restores_the_callers_thread_setting(easy_demos):
     before = torch.get_num_threads()
-    fb.train(fb.BCPolicy(), fb.mse_loss, easy_demos, epochs=1, progress=False)
-    assert torch.get_num_threads() == before
+    torch.set_num_threads(3)  # not 1, which train uses inside (and the test run sets through OMP_NUM_THREADS)
+    try:
+        fb.train(fb.BCPolicy(), fb.mse_loss, easy_demos, epochs=1, progress=False)
+        assert torch.get_num_threads() == 3
+    finally:
+        torch.set_num_threads(before)
 
 
 def test_train_with_reinit_false_fine_tunes(easy_demos):
