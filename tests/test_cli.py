@@ -34,6 +34,7 @@ def test_command_line_prints_json_and_writes_a_result_file(tmp_path, capsys):
     assert "crash causes" in text and "# seeds: [0]" in text and "# flappy_version" in text
 
 
+@pytest.mark.slow  # 6 s: trains a recipe per seed (measured with --durations on a busy 2-core machine)
 def test_seeds_train_each_seed_and_print_the_spread_over_seeds(tmp_path, capsys):
     assert cli_main(["dagger", "--env", "hard", *TINY, "--rounds", "1", "--rollout-episodes", "1",
                      "--seeds", "0,2", "--json", "--results-dir", str(tmp_path)]) == 0

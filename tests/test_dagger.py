@@ -124,6 +124,7 @@ def test_command_line_defaults_are_the_recipe(capsys):
     assert "invalid choice: 'oracle'" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # 3 s: DAgger through the command line (measured with --durations on a busy 2-core machine)
 def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
     code = cli_main(["dagger", "--env", "easy", "--relabeler", "stochastic", "--rounds", "1", "--episodes", "1",
                      "--rollout-episodes", "1", "--epochs", "1", "--eval-episodes", "2", "--json",

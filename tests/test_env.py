@@ -86,6 +86,7 @@ def test_whole_episodes_stay_in_the_observation_space(difficulty):
         assert env.observation_space.contains(obs), obs
 
 
+@pytest.mark.slow  # 7 s: whole episodes, one env at a time (measured with --durations on a busy 2-core machine)
 def test_vector_env_equals_single_envs_seeded_seed_plus_i_over_whole_episodes():
     n, seed = 6, 40
     rng = np.random.default_rng(3)

@@ -80,6 +80,7 @@ def test_demos_have_the_documented_shapes_and_pair_up_with_the_episodes():
     assert first.obs.shape == (1001, 4) and first.bird_y.shape == (1001,) and first.gaps.shape[1] == 2
 
 
+@pytest.mark.slow  # 4 s: collects the demos twice (measured with --durations on a busy 2-core machine)
 def test_demos_are_deterministic_per_seed():
     a, b = fb.collect_demos("hard", 4, seed=5), fb.collect_demos("hard", 4, seed=5)
     np.testing.assert_array_equal(a.states, b.states)
@@ -88,6 +89,7 @@ def test_demos_are_deterministic_per_seed():
     assert not np.array_equal(a.actions[:100], c.actions[:100])
 
 
+@pytest.mark.slow  # 6 s: hundreds of expert episodes (measured with --durations on a busy 2-core machine)
 def test_the_multimodality_is_in_the_hard_demos():
     """At double-gap states just inside the commit distance, chunks end near either gap."""
     demos = fb.collect_demos("hard", episodes=100, seed=0)

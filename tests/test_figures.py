@@ -31,6 +31,7 @@ def one_figure(monkeypatch):
     monkeypatch.setattr(figures, "FIGURES", {"pd_response": figures.FIGURES["pd_response"]})
 
 
+@pytest.mark.slow  # 7 s: draws every figure (measured with --durations on a busy 2-core machine)
 def test_check_names_the_missing_extra_and_changed_figures(tmp_path, one_figure):
     missing = "figures/pd_response.png is missing: run python -m flappy.figures and commit it"
     assert figures.check(tmp_path) == [missing]
@@ -92,6 +93,7 @@ def tiny_runs():
     return (easy, hard, expert), (flow, *rounds)
 
 
+@pytest.mark.slow  # its fixture trains the figures' policies (measured with --durations on a busy 2-core machine)
 def test_every_figure_is_legible_on_a_slide(tiny_runs, monkeypatch):
     """Each figure of figures/, drawn at its size under the slide style: text >= 14 pt, main curves >= 2 pt."""
     import matplotlib.pyplot as plt

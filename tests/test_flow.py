@@ -87,6 +87,7 @@ def test_reseed_makes_samples_reproducible():
     assert not torch.equal(a, b)  # the noise moves on between calls
 
 
+@pytest.mark.slow  # 3 s: evaluates a flow policy twice (measured with --durations on a busy 2-core machine)
 def test_evaluate_seeds_the_sampling_noise(easy_demos):
     policy = fb.FlowMatchingPolicy()
     fb.train(policy, fb.flow_matching_loss, easy_demos, epochs=1, batch_size=256, progress=False)
@@ -136,6 +137,7 @@ def test_command_line_defaults_are_the_recipe():
     assert (args.episodes, args.epochs, args.steps) == (FLOW_DEMO_EPISODES, FLOW_EPOCHS, SAMPLE_STEPS)
 
 
+@pytest.mark.slow  # 3 s: trains through the command line (measured with --durations on a busy 2-core machine)
 def test_command_line_prints_json(tmp_path, capsys):
     code = cli_main(["flow", "--env", "easy", "--episodes", "1", "--epochs", "1", "--eval-episodes", "2",
                      "--json", "--results-dir", str(tmp_path)])

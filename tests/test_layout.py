@@ -106,20 +106,22 @@ def test_a_name_is_shared_across_folders_only_by_a_module_and_its_picture_or_che
             assert others <= {f"flappy.plots.{short}", f"flappy.checks.{short}"}, names
 
 
-@pytest.mark.parametrize("module", ["flappy", "flappy.exercises", "flappy.slides", "flappy.live_deck"])
-def test_the_tools_that_need_neither_torch_nor_gymnasium_load_neither(module):
-    code = f"import sys, {module}; print(sorted(m for m in ('torch', 'gymnasium', 'matplotlib') if m in sys.modules))"
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+def _loaded_after(code: str) -> str:
+    """Which of torch, gymnasium and matplotlib a fresh interpreter has loaded after running ``code``."""
+    probe = f"import sys; {code}; print(sorted(m for m in ('torch', 'gymnasium', 'matplotlib') if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, timeout=120,
                           cwd=PACKAGE.parent)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "[]", f"import {module} loads {done.stdout.strip()}"
+    return done.stdout.strip()
+
+
+def test_the_tools_that_need_neither_torch_nor_gymnasium_load_neither():
+    # one interpreter for all of them: if together they load none, none of them does
+    assert _loaded_after("import flappy, flappy.exercises.__main__, flappy.slides, flappy.live_deck") == "[]"
 
 
 def test_the_envs_draw_without_a_plotting_library():
-    code = "import sys, flappy.vector_env; print('matplotlib' in sys.modules)"
-    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
-                          cwd=PACKAGE.parent)
-    assert done.stdout.strip() == "False", done.stderr
+    assert _loaded_after("import flappy.vector_env") == "['gymnasium']"
 
 
 def test_every_name_of_the_package_is_found_in_its_home():

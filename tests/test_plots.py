@@ -312,6 +312,7 @@ def test_widget_pictures_are_shown_at_their_own_width_and_sliders_are_wide(hard)
     assert int(_find(player, W.IntSlider, "step").layout.width.removesuffix("px")) >= 500
 
 
+@pytest.mark.slow  # 3 s: eight redraws of the widget (measured with --durations on a busy 2-core machine)
 def test_bimodal_widget_sliders_never_move_each_other():
     box = widgets.bimodal_mse_widget()
     upper, lower = _find(box, W.FloatSlider, "upper"), _find(box, W.FloatSlider, "lower")
