@@ -9,11 +9,14 @@ import pytest
 BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
 
 
+# Each smoke run (--quick) took at most 55 s, 20 s of CPU, on a busy 2-core machine: 10x headroom.
+SMOKE_TIMEOUT = 600
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("script, args", [("bench_bc.py", ["--quick"]), ("bench_flow.py", ["--quick"]),
-                                          ("bench_demos.py", [])])
-def test_a_benchmark_runs_to_the_end(script, args):
-    done = subprocess.run([sys.executable, str(BENCHMARKS / script), *args], capture_output=True, text=True,
-                          timeout=600)
+@pytest.mark.parametrize("script", ["bench_bc.py", "bench_flow.py", "bench_demos.py"])
+def test_a_benchmark_runs_to_the_end(script):
+    done = subprocess.run([sys.executable, str(BENCHMARKS / script), "--quick"], capture_output=True, text=True,
+                          timeout=SMOKE_TIMEOUT)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip(), f"{script} printed nothing"
