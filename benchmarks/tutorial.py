@@ -15,12 +15,13 @@ from torch import nn
 
 import flappy as fb
 from flappy.evaluate import EVAL_EPISODES, EVAL_SEED
+from flappy.train import DEFAULT_LR
 
 
 def tutorial_training(loader, epochs: int) -> nn.Module:
     """Train a fresh ``BCPolicy`` with MSE over ``loader``'s ``(s_batch, a_batch)`` for ``epochs`` epochs."""
     policy = fb.BCPolicy()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=DEFAULT_LR)
     for _ in range(epochs):
         for s_batch, a_batch in loader:
             loss = fb.mse_loss(policy, s_batch, a_batch)

@@ -28,6 +28,7 @@ from flappy.chunking import ACTION_CHUNK
 from flappy.data import Demos
 from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
+from flappy.grading import grading_size
 from flappy.losses import mse_loss
 from flappy.rollout import Episode
 from flappy.train import DEFAULT_LR, History, LossFn, train
@@ -238,6 +239,7 @@ def dagger(
     difficulty = demos.difficulty
     check_dagger_arguments(relabeler, rounds, rollout_episodes, epochs, batch_size, lr, seed, eval_episodes, eval_seed)
     arguments.policy_module("policy", policy)
+    rounds, rollout_episodes = grading_size("rounds", rounds), grading_size("rollout_episodes", rollout_episodes)
     expert = make_relabeler(relabeler, difficulty, seed)
     policy = copy.deepcopy(policy)
     if relabel_demos:

@@ -17,6 +17,7 @@ from flappy.expert import (
     Expert,
     commit_mask,  # noqa: F401  (notebooks 02, 06, 07 import it from here; its home is expert)
 )
+from flappy.grading import grading_size
 from flappy.rollout import Episode, rollout
 
 
@@ -152,4 +153,5 @@ def collect_demos(
     if expert.difficulty != difficulty:
         raise ValueError(f"the expert is for {expert.difficulty!r} but demos are for {difficulty!r}")
     expert.reseed()  # the same expert object gives the same demos for the same arguments
+    episodes = grading_size("demo_episodes", episodes)
     return demos_from_episodes(run_expert(expert, episodes, seed), difficulty, window=window)

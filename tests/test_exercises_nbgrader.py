@@ -61,8 +61,11 @@ def test_cells_become_answers_tests_and_read_only_cells():
         ("code", "exercise_3_5", True, True, False, MANUAL_POINTS),  # nothing follows
     ]
     assert course.cells[3].source == (
-        'result = fb.checks.check_bc_policy(TinyPolicy)\nassert result.status == "correct", result.message'
+        'result = fb.checks.check_bc_policy(TinyPolicy)\nassert result.status == "correct", result.message\n'
+        "used = fb.checks.runs_in_lesson(fb.checks.check_bc_policy, TinyPolicy)  # the lesson's own use of it\n"
+        'assert used.status == "correct", used.message'
     )
+    assert course.cells[1].metadata["flappy"]["stub"].count('raise NotImplementedError("Exercise 3.') == 2
     assert "### BEGIN SOLUTION" in course.cells[1].source, "nbgrader strips the regions itself"
     assert all(cell.get("outputs", []) == [] for cell in course.cells)
 
@@ -118,6 +121,16 @@ def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
     return done
 
 
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    """Every assignment generated once, for the test that reads all the releases."""
+    pytest.importorskip("nbgrader")
+    root = tmp_path_factory.mktemp("course")
+    for source in write_course(NOTEBOOKS, root):
+        nbgrader(root, "generate_assignment", source.parent.name)
+    return root
+
+
 def _answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> nbformat.NotebookNode:
     """The released notebook with every answer cell typed in as the lecture notebook has it."""
     answers = {grading(c)["grade_id"]: c.source for c in source.cells if grading(c)["solution"]}
@@ -164,6 +177,19 @@ def _manual_code_points(source: nbformat.NotebookNode) -> float:
 
 ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
                if any(map(has_markers, nbformat.read(p, as_version=4).cells))]
+
+
+@pytest.mark.slow
+def test_released_stubs_are_the_student_copies_stubs(course):
+    from flappy.exercises.strip import process
+
+    for assignment in ASSIGNMENTS:
+        release = nbformat.read(course / "release" / assignment / f"{assignment}.ipynb", as_version=4)
+        student, _ = process(nbformat.read(NOTEBOOKS / f"{assignment}.ipynb", as_version=4), int(assignment[:2]))
+        stubs = {cell.id: cell.source for cell in student.cells}
+        answers = [cell for cell in release.cells if grading(cell).get("solution")]
+        assert answers and all(cell.source == stubs[cell.id] for cell in answers), assignment
+        assert "YOUR CODE HERE" not in "".join(cell.source for cell in answers)
 
 
 # Each submission is graded in a course of its own, so that pytest-xdist spreads the notebook runs over the
@@ -249,7 +275,9 @@ def test_a_free_text_answer_is_graded_by_hand(tmp_path):
     (source,) = write_course(src, course)
     nbgrader(course, "generate_assignment", "07_tiny")
     released = nbformat.read(course / "release" / "07_tiny" / "07_tiny.ipynb", as_version=4)
-    assert "YOUR ANSWER HERE" in released.cells[4].source and "derivative" not in released.cells[4].source
+    assert "**Your answer here.** (Exercise 7.2)" in released.cells[4].source
+    assert "derivative" not in released.cells[4].source and "YOUR" not in released.cells[1].source
+    assert 'raise NotImplementedError("Exercise 7.1: the minimiser")' in released.cells[1].source
     folder = course / "submitted" / "ada" / "07_tiny"
     folder.mkdir(parents=True)
     nbformat.write(_answered(released, nbformat.read(source, as_version=4)), folder / "07_tiny.ipynb")

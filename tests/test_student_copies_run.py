@@ -30,4 +30,5 @@ def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
 
 
 def test_there_is_a_student_copy_of_every_lecture_notebook_with_exercises():
-    assert len(COPIES) == 6 and os.path.isdir(COPIES[0].parent)
+    lectures = sorted(COPIES[0].parents[1].glob("[0-9][0-9]_*.ipynb"))
+    assert [copy.name for copy in COPIES] == [lecture.name for lecture in lectures] and os.path.isdir(COPIES[0].parent)
