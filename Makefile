@@ -20,14 +20,14 @@ BIN := $(VENV)/bin
 SETUP := setup
 endif
 
-.PHONY: setup lab test lint execute figures controls exercises course slides bench clean
+.PHONY: setup lab test check lint execute figures controls exercises course slides bench clean
 
 setup: $(VENV)/.installed
 
 # JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides,
 # and Alt+R starts or stops the deck (jupyterlab-slideshow's "Toggle Deck" button).
 LAB_OVERRIDES := $(VENV)/share/jupyter/lab/settings/overrides.json
-# The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/slides.py).
+# The server's: notebooks reach the deck without slide_type "-", which it would hide (see flappy/live_deck.py).
 SERVER_CONFIG := $(VENV)/etc/jupyter/jupyter_server_config.json
 
 $(VENV)/.installed: pyproject.toml
@@ -43,7 +43,7 @@ $(VENV)/.installed: pyproject.toml
 		'"@jupyterlab/shortcuts-extension:shortcuts": {"shortcuts": [' \
 		'{"command": "deck:toggle", "keys": ["Alt R"], "selector": ".jp-Notebook"}]}}' > $(LAB_OVERRIDES)
 	mkdir -p $(dir $(SERVER_CONFIG))
-	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.slides.DeckContentsManager"}}' > $(SERVER_CONFIG)
+	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.live_deck.DeckContentsManager"}}' > $(SERVER_CONFIG)
 	touch $@
 
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.
@@ -52,9 +52,16 @@ LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
 lab: $(SETUP)            ## open the series in JupyterLab
 	$(BIN)/jupyter lab $(LAB_FLAGS) notebooks/
 
-test: $(SETUP)           ## unit tests, checker tests, notebook sync, nbval over every notebook
+# One pytest-xdist worker per core; pyproject.toml's --dist loadgroup keeps each notebook in one worker.
+WORKERS ?= auto
+
+test: $(SETUP)           ## everything: unit and checker tests, nbval over every notebook, the browser, real nbgrader
 	$(BIN)/python -m ruff check flappy tests benchmarks
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(WORKERS)
+
+check: $(SETUP)          ## the inner loop (under a minute): ruff, then the tests of the package and the checkers
+	$(BIN)/python -m ruff check flappy tests benchmarks
+	$(BIN)/python -m pytest -n $(WORKERS) -m "not slow" tests
 
 lint: $(SETUP)
 	$(BIN)/python -m ruff check flappy tests benchmarks

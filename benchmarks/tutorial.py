@@ -14,12 +14,14 @@ import torch
 from torch import nn
 
 import flappy as fb
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED
+from flappy.train import DEFAULT_LR
 
 
 def tutorial_training(loader, epochs: int) -> nn.Module:
     """Train a fresh ``BCPolicy`` with MSE over ``loader``'s ``(s_batch, a_batch)`` for ``epochs`` epochs."""
     policy = fb.BCPolicy()
-    optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+    optimizer = torch.optim.Adam(policy.parameters(), lr=DEFAULT_LR)
     for _ in range(epochs):
         for s_batch, a_batch in loader:
             loss = fb.mse_loss(policy, s_batch, a_batch)
@@ -30,7 +32,8 @@ def tutorial_training(loader, epochs: int) -> nn.Module:
 
 
 def evaluate_one_at_a_time(
-    policy: nn.Module, difficulty: str, episodes: int = 50, seed: int = 1000, execute: int = fb.EXECUTE_STEPS
+    policy: nn.Module, difficulty: str, episodes: int = EVAL_EPISODES, seed: int = EVAL_SEED,
+    execute: int = fb.EXECUTE_STEPS,
 ) -> tuple[np.ndarray, list[str | None]]:
     """Each episode in its own ``FlappyBirdEnv``, seeded ``seed + i``.
 

@@ -13,7 +13,7 @@ retrains the cheapest control on seed 0 and fails if the file disagrees.
 |---|---|---|
 | ``execute`` | executing 1, 5, 10 or 20 of the 20 predicted targets | 03 |
 | ``chunk`` | predicting k targets and executing k / 2 (k = 1: single-step BC) | 03 |
-| ``data`` | 5, 10 or 50 demo episodes, 10 trained as long as 50, the notes' recipe (5 episodes, 30 epochs of 64) | 05, 06 |
+| ``data`` | 5, 10 or 50 demo episodes, 10 trained as long as 50, the notes' recipe (5 episodes, 30 of 64) | 05, 06 |
 | ``unimodal`` | demos from the expert that always takes the upper gap | 06 |
 | ``flow_data`` | flow matching on 10 or 50 demo episodes | 07 |
 | ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
@@ -34,13 +34,14 @@ from pathlib import Path
 import numpy as np
 
 from flappy import crashes, files
+from flappy.chunking import ACTION_CHUNK
 from flappy.dagger import dagger
-from flappy.data import ACTION_CHUNK, demos_from_episodes, run_expert
-from flappy.evaluate import EVAL_SEED, EvalResult, evaluate
+from flappy.data import demos_from_episodes, run_expert
+from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
-from flappy.recipes import DEMO_EPISODES, EVAL_EPISODES, FLOW_DEMO_EPISODES, bc_recipe, dagger_recipe, flow_recipe
+from flappy.recipes import DEMO_EPISODES, FLOW_DEMO_EPISODES, bc_recipe, dagger_recipe, flow_recipe
 from flappy.train import DEFAULT_BATCH_SIZE, DEFAULT_EPOCHS, train
 
 SEEDS = (0, 1, 2, 3, 4)

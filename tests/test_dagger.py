@@ -41,13 +41,13 @@ def test_the_relabellers_disagree_exactly_where_the_expert_splits():
     visited = fb.collect_demos("hard", episodes=4, seed=0).episodes
     deterministic = expert_chunks(make_relabeler("deterministic", "hard"), visited)
     stochastic = expert_chunks(make_relabeler("stochastic", "hard", seed=0), visited)
-    at = fb.data.commit_mask(deterministic.states)
+    at = fb.expert.commit_mask(deterministic.states)
     states, end = deterministic.states[at], deterministic.actions[at, -1]
     assert np.all(np.abs(end - states[:, 1]) < np.abs(end - states[:, 2]))  # always towards the upper gap
     end = stochastic.actions[at, -1]
     upper = np.abs(end - states[:, 1]) < np.abs(end - states[:, 2])
     assert 0.3 < upper.mean() < 0.7  # a coin flip per visited state
-    far = ~fb.data.commit_mask(deterministic.states, window=0.3)  # long before any double pipe
+    far = ~fb.expert.commit_mask(deterministic.states, window=0.3)  # long before any double pipe
     far &= deterministic.states[:, 0] > 0.5
     np.testing.assert_allclose(deterministic.actions[far], stochastic.actions[far])
 
@@ -124,6 +124,7 @@ def test_command_line_defaults_are_the_recipe(capsys):
     assert "invalid choice: 'oracle'" in capsys.readouterr().err
 
 
+@pytest.mark.slow  # 3 s: DAgger through the command line (measured with --durations on a busy 2-core machine)
 def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
     code = cli_main(["dagger", "--env", "easy", "--relabeler", "stochastic", "--rounds", "1", "--episodes", "1",
                      "--rollout-episodes", "1", "--epochs", "1", "--eval-episodes", "2", "--json",

@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parent.parent
 def test_committed_figures_match_the_code():
     """Retrains BC on easy and hard, flow matching and DAgger (two relabellers) once, redraws every figure: ~40 s."""
     done = subprocess.run([sys.executable, "-m", "flappy.figures", "--check"], cwd=ROOT, capture_output=True,
-                          text=True, timeout=300)
+                          text=True, timeout=1800)  # 146 s measured on a busy 2-core machine
     assert done.returncode == 0, done.stderr + done.stdout
     assert "all match" in done.stdout
 
@@ -31,6 +31,7 @@ def one_figure(monkeypatch):
     monkeypatch.setattr(figures, "FIGURES", {"pd_response": figures.FIGURES["pd_response"]})
 
 
+@pytest.mark.slow  # 7 s: draws every figure (measured with --durations on a busy 2-core machine)
 def test_check_names_the_missing_extra_and_changed_figures(tmp_path, one_figure):
     missing = "figures/pd_response.png is missing: run python -m flappy.figures and commit it"
     assert figures.check(tmp_path) == [missing]
@@ -92,6 +93,7 @@ def tiny_runs():
     return (easy, hard, expert), (flow, *rounds)
 
 
+@pytest.mark.slow  # its fixture trains the figures' policies (measured with --durations on a busy 2-core machine)
 def test_every_figure_is_legible_on_a_slide(tiny_runs, monkeypatch):
     """Each figure of figures/, drawn at its size under the slide style: text >= 14 pt, main curves >= 2 pt."""
     import matplotlib.pyplot as plt

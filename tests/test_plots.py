@@ -171,7 +171,7 @@ def test_episode_player_advances_frames(hard):
 def test_episode_frame_draws_the_plan_in_front_of_the_bird(hard):
     episode = hard[3].episodes[0]
     t = frames.default_step(episode)
-    plain = fb.env.render_frame(float(episode.bird_y[t]), episode.gaps, t)
+    plain = fb.plots.screen.render_frame(float(episode.bird_y[t]), episode.gaps, t)
     frame = frames.episode_frame(episode, t)
     assert frame.shape == (ph.SCREEN_HEIGHT, ph.SCREEN_WIDTH, 3) and frame.dtype == np.uint8
     changed = np.flatnonzero(np.any(frame != plain, axis=2).any(axis=0))  # columns with overlays
@@ -225,7 +225,7 @@ def test_commit_targets_axes_and_title_come_from_the_chunk_ends(hard):
     ax = trap.plot_commit_targets(demos)
     assert ax.get_xlabel() == "commit states per 10 px"
     assert ax.get_ylabel() == "where the chunk ends (px)"
-    mask = fb.data.commit_mask(demos.states)
+    mask = fb.expert.commit_mask(demos.states)
     ends = trap._from_wall(demos.states[mask], demos.actions[mask, -1])
     upper, lower = np.mean(np.abs(ends + base.HALF) <= ph.GAP_HALF), np.mean(np.abs(ends - base.HALF) <= ph.GAP_HALF)
     assert upper + lower == pytest.approx(1.0), "the expert always ends a committed chunk in an opening"
@@ -312,6 +312,7 @@ def test_widget_pictures_are_shown_at_their_own_width_and_sliders_are_wide(hard)
     assert int(_find(player, W.IntSlider, "step").layout.width.removesuffix("px")) >= 500
 
 
+@pytest.mark.slow  # 3 s: eight redraws of the widget (measured with --durations on a busy 2-core machine)
 def test_bimodal_widget_sliders_never_move_each_other():
     box = widgets.bimodal_mse_widget()
     upper, lower = _find(box, W.FloatSlider, "upper"), _find(box, W.FloatSlider, "lower")
@@ -323,6 +324,18 @@ def test_bimodal_widget_sliders_never_move_each_other():
 CLAIMS = {"MSE's": "mean", "L1's": "median", "Both": "both"}
 
 
+def _mse_vs_l1_title(targets: np.ndarray, modes: tuple[float, float]) -> str:
+    """The title ``plot_mse_vs_l1`` sets, without drawing the figure (a test below holds the two equal)."""
+    return losses._minimisers_title(targets, float(targets.mean()), float(np.median(targets)), modes)
+
+
+@pytest.mark.parametrize("upper, lower, weight", [(40.0, 362.0, 0.6), (362.0, 40.0, 0.3), (224.0, 224.0, 0.5),
+                                                  (178.0, 224.0, 1.0), (86.0, 270.0, 0.5)])
+def test_the_mse_vs_l1_title_is_the_one_drawn(upper, lower, weight):
+    targets = losses.bimodal_targets(upper, lower, weight)
+    assert losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title() == _mse_vs_l1_title(targets, (upper, lower))
+
+
 @pytest.mark.parametrize("weight", [0.0, 0.3, 0.5, 0.6, 1.0])
 def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
     """Over a grid of the widget's slider states, the title names where the mean and the median land."""
@@ -332,8 +345,7 @@ def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
             lo, hi = sorted((upper, lower))
             mean, median = (base.PLACE_WORDS[str(base.gap_place(v, lo, hi))]
                             for v in (targets.mean(), np.median(targets)))
-            title = losses.plot_mse_vs_l1(targets, modes=(upper, lower)).get_title()
-            plt.close("all")
+            title = _mse_vs_l1_title(targets, (upper, lower))
             first = title.split("\n")[0]
             if mean == median == "the wall" and "split" in first:
                 assert first.endswith("for L1 every height between the clusters ties"), title  # L1 has no one minimum

@@ -18,7 +18,7 @@ from torch import nn
 
 from flappy.checks.policy_trace import layer_sizes
 from flappy.checks.result import Incorrect, StudentRaised, call, kind, shape_of
-from flappy.data import ACTION_CHUNK
+from flappy.chunking import ACTION_CHUNK
 
 STATE_DIM, HIDDEN = 4, 256
 LAYERS = (

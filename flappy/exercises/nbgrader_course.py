@@ -46,7 +46,6 @@ from pathlib import Path
 from nbformat import NotebookNode
 from nbformat.v4 import new_code_cell
 
-from flappy.checks.lesson import USES as LESSON_USES
 from flappy.exercises.keep import Written, discard, place
 from flappy.exercises.manifest import Backups, Generated, read_manifest, write_manifest
 from flappy.exercises.notebooks import (
@@ -113,6 +112,8 @@ def check_calls(source: str, where: str = "cell") -> list[tuple[str, str]]:
 
 def _test_source(checker: str, call: str) -> str:
     """The autograded test of one check call: the check's verdict, then the lesson's own use of the answer."""
+    from flappy.checks.lesson import USES as LESSON_USES  # the checkers load torch: only a course needs them
+
     source = f'result = {call}\nassert result.status == "correct", result.message'
     if checker not in LESSON_USES:
         return source
