@@ -81,18 +81,21 @@ def rollout(
     controller: Controller,
     difficulty: str,
     episodes: int,
-    seed: int,
+    seed: int | list[int],
     record: bool = True,
     max_steps: int = MAX_STEPS,
 ) -> RolloutResult:
-    """Run ``episodes`` episodes in lockstep; episode ``i`` is seeded ``seed + i``.
+    """Run ``episodes`` episodes in lockstep; episode ``i`` is seeded ``seed + i`` (or ``seed[i]``, given a list).
 
     All episodes start together, so step ``t`` of the loop is step ``t`` of every
     episode still running. A finished episode is autoreset by the vector env;
     what happens after its end is ignored.
     """
     episodes = arguments.positive_int("episodes", episodes)
-    seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
+    if isinstance(seed, list):  # the vector env checks each seed and their count
+        seed = [int(s) for s in seed]
+    else:
+        seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
     env = FlappyBirdVectorEnv(episodes, difficulty, max_episode_steps=max_steps)
     obs, info = env.reset(seed=seed)
     controller.reset(env.num_envs)

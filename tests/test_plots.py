@@ -383,3 +383,33 @@ def test_the_widgets_are_drawn_in_the_slide_style_at_a_slide_size(hard):
     canvas = widgets._Canvas((10.0, 4.4), (0.1, 0.1, 0.9, 0.9))
     canvas.draw(lambda ax: controller.plot_pd_response(ax=ax))
     assert_legible(canvas.figure, "a widget's picture")
+
+
+def test_no_widget_picture_cuts_off_its_axis_labels(hard):
+    """Every text of a widget's picture (the x label's descenders included) lies inside the picture."""
+    for box in (widgets.pd_controller_widget(), widgets.bimodal_mse_widget(),
+                widgets.chunking_widget(hard[1], steps=150)):
+        canvas = box.canvas
+        renderer = canvas.figure.canvas.get_renderer()
+        (ax,) = canvas.figure.axes
+        for text in (ax.xaxis.label, ax.yaxis.label, ax.title):
+            box_ = text.get_window_extent(renderer)
+            assert box_.y0 >= 0 and box_.x0 >= 0 and box_.y1 <= canvas.figure.bbox.height, (text.get_text(), box_)
+
+
+def test_a_drag_in_a_kernel_draws_only_the_latest_value():
+    """In a kernel the canvas draws in a thread: values set while it draws are dropped but the last one."""
+    box = widgets.pd_controller_widget()
+    box.canvas.background = True
+    target = _find(box, W.FloatSlider, "target")
+    drawn = []
+    render = box.canvas._render
+    box.canvas._render = lambda plot, *stale: drawn.append(1) or render(plot, *stale)
+    for value in np.linspace(0.3, 0.6, 15).round(2):
+        target.value = float(value)
+    assert box.canvas.wait(10.0)
+    assert len(drawn) <= 3, f"{len(drawn)} pictures drawn for one drag of 15 values"
+    final = bytes(_find(box, W.Image).value)
+    assert box.canvas._latest[0] == 0.6 and final == box.canvas._pictures[box.canvas._latest], "the last value's"
+    target.value = 0.25  # the opening value: its picture is kept, shown without a draw
+    assert box.canvas.wait(1.0) and bytes(_find(box, W.Image).value) != final and len(drawn) <= 3
