@@ -22,7 +22,10 @@ endif
 
 .PHONY: setup lab test lint execute figures controls exercises course slides bench clean
 
-setup: $(VENV)/.installed
+# The series' fixes to the live deck (flappy/labextension/README.md): linked, so that a checkout's edits apply.
+DECK_EXTENSION := $(VENV)/share/jupyter/labextensions/flappy-deck
+
+setup: $(VENV)/.installed $(DECK_EXTENSION)
 
 # JupyterLab's settings for this environment only (not the user's): no news or update pop-ups over the slides,
 # and Alt+R starts or stops the deck (jupyterlab-slideshow's "Toggle Deck" button).
@@ -45,6 +48,10 @@ $(VENV)/.installed: pyproject.toml
 	mkdir -p $(dir $(SERVER_CONFIG))
 	printf '%s\n' '{"ServerApp": {"contents_manager_class": "flappy.slides.DeckContentsManager"}}' > $(SERVER_CONFIG)
 	touch $@
+
+$(DECK_EXTENSION): | $(VENV)/.installed
+	mkdir -p $(dir $@)
+	ln -sfn $(CURDIR)/flappy/labextension $@
 
 # JupyterLab refuses to run as root unless told; containers and CI machines often are root.
 LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)

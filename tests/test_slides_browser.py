@@ -115,3 +115,228 @@ def test_every_slide_fits_1280x720(browser, decks, name):
         assert not overflow, f"{name}: {len(overflow)} slide(s) overflow {WIDTH}x{HEIGHT}:\n  " + "\n  ".join(overflow)
     finally:
         context.close()
+
+
+# --------------------------------------------------------------------------- the live deck in JupyterLab
+
+LABEXTENSION = slides.ROOT / "flappy" / "labextension"
+# A lecture's widgets on slides, as the lecture notebooks hold them (a title, "-" cells, a notes
+# cell); a stand-in policy keeps the chunking widget from training one.
+DEMO_CELLS = [
+    ("markdown", "slide", "# Widgets in the deck\n\nA title slide."),
+    ("code", "skip", "import numpy as np\nimport flappy as fb\nfrom flappy import widgets"),
+    ("markdown", "slide", "## The PD controller"),
+    ("code", "-", "widgets.pd_controller_widget()"),
+    ("markdown", "notes", "Drag the target."),
+    ("markdown", "slide", "## Two modes"),
+    ("code", "-", "widgets.bimodal_mse_widget()"),
+    ("markdown", "slide", "## Chunking"),
+    ("code", "-", "half = lambda s: np.full((len(s), fb.ACTION_CHUNK), 0.5, dtype=np.float32)\n"
+                  "widgets.chunking_widget(half, steps=200)"),
+    ("markdown", "slide", "## The player"),
+    ("code", "-", "flight = fb.evaluate_expert(fb.Expert('hard'), episodes=1, record=True).episodes[0]\n"
+                  "widgets.episode_player(flight)"),
+    ("markdown", "slide", "## The end"),
+]
+KERNEL_IDLE = ("(() => { const w = jupyterapp.shell.currentWidget; const k = w && w.sessionContext"
+               " && w.sessionContext.session && w.sessionContext.session.kernel;"
+               " return !!k && k.status === 'idle'; })()")
+SHOWN = ("() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
+         " c.classList.contains('jp-deck-mod-visible') && c.classList.contains('jp-deck-mod-onscreen') ? [i] : [])"
+         ".join(',')")
+READOUTS = ("() => [...document.querySelectorAll('.jp-Deck .jp-deck-mod-visible .widget-readout')]"
+            ".map(r => r.textContent)")
+PICTURE = "() => document.querySelector('.jp-Deck .jp-deck-mod-visible .widget-image').src"
+
+
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    """JupyterLab with the series' deck (jupyterlab-slideshow, flappy-deck, the deck's file manager).
+
+    Its settings, workspaces and extension path are the test's own, so nothing of the
+    user's JupyterLab is read or written; the notebook is DEMO_CELLS, in a temporary folder.
+    """
+    import signal
+    import subprocess
+    import sys
+    import time
+    import urllib.request
+
+    import nbformat
+
+    root = tmp_path_factory.mktemp("lab")
+    notebooks, extensions = root / "notebooks", root / "share" / "jupyter" / "labextensions"
+    notebooks.mkdir()
+    extensions.mkdir(parents=True)
+    (extensions / "flappy-deck").symlink_to(LABEXTENSION, target_is_directory=True)
+    nb = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                                           "language": "python"}})
+    make = {"markdown": nbformat.v4.new_markdown_cell, "code": nbformat.v4.new_code_cell}
+    nb.cells = [make[kind](source, metadata={"slideshow": {"slide_type": slide}}) for kind, slide, source in DEMO_CELLS]
+    nbformat.write(nb, notebooks / "deck.ipynb")
+    port = _free_port()
+    env = {**os.environ, "JUPYTER_PATH": str(root / "share" / "jupyter"), "TQDM_DISABLE": "1",
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(slides.ROOT), os.environ.get("PYTHONPATH")]))}
+    server = subprocess.Popen(
+        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
+         "--IdentityProvider.token=",
+         "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={notebooks}",
+         "--ServerApp.contents_manager_class=flappy.slides.DeckContentsManager",
+         f"--LabApp.user_settings_dir={root / 'settings'}", f"--LabApp.workspaces_dir={root / 'workspaces'}",
+         "--LabApp.expose_app_in_browser=True"],
+        env=env, stdout=subprocess.DEVNULL, stderr=(root / "server.log").open("w"), start_new_session=True)
+    url = f"http://127.0.0.1:{port}"
+    for _ in range(120):
+        try:
+            urllib.request.urlopen(f"{url}/api/status", timeout=1)
+            break
+        except OSError:
+            time.sleep(0.5)
+    else:
+        server.terminate()
+        pytest.fail("JupyterLab did not start:\n" + (root / "server.log").read_text()[-3000:])
+    yield url, notebooks / "deck.ipynb"
+    server.terminate()
+    try:
+        server.wait(timeout=10)
+    except subprocess.TimeoutExpired:  # the server and the kernels it started: one process group
+        os.killpg(server.pid, signal.SIGKILL)
+        server.wait(timeout=10)
+
+
+def _open(context, url):
+    page = context.new_page()
+    page.goto(f"{url}/lab/tree/deck.ipynb")
+    page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+    page.wait_for_function(KERNEL_IDLE, timeout=60_000)
+    return page
+
+
+def _drag(page, handle, dx, moves=30):
+    """Drag a slider's handle by ``dx`` px as a hand does: the seconds from letting go to the final picture,
+    and how many pictures came after letting go (a widget that queued every value would show dozens)."""
+    import time
+
+    box = handle.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    page.mouse.move(x, y)
+    page.mouse.down()
+    for i in range(1, moves + 1):
+        page.mouse.move(x + dx * i / moves, y)
+        page.wait_for_timeout(25)
+    page.mouse.up()
+    let_go, last, final, after = time.monotonic(), page.evaluate(PICTURE), 0.0, 0
+    while time.monotonic() - let_go < 3.0:
+        page.wait_for_timeout(20)
+        now = page.evaluate(PICTURE)
+        if now != last:
+            last, final, after = now, time.monotonic() - let_go, after + 1
+    return round(final, 2), after
+
+
+def test_the_live_deck_with_a_clicker(browser, lab):
+    """Run All, then present as a lecturer does: a remote's keys, Play, every slider; nothing saved changes.
+
+    Then the notebook reopened on a fresh kernel shows its widgets' pictures (not their text) with the
+    deck off, and a second window (the notes) shows the live widgets and follows the projector.
+    """
+    import json
+    import urllib.request
+
+    url, path = lab
+    context = browser.new_context(viewport={"width": WIDTH, "height": HEIGHT})
+    try:
+        page = _open(context, url)
+        page.evaluate("jupyterapp.commands.execute('notebook:run-all-cells')")
+        page.wait_for_function("document.querySelectorAll('.jp-Notebook .widget-image').length === 4", timeout=120_000)
+        page.wait_for_function(KERNEL_IDLE, timeout=120_000)
+        page.click(".jp-Notebook .jp-Cell >> nth=0")
+        page.keyboard.press("Escape")
+        page.keyboard.press("Alt+r")  # "Toggle Deck", which saves the notebook with Run All's outputs
+        page.wait_for_function("document.body.dataset.jpDeckMode === 'presenting'")
+        page.wait_for_function("!jupyterapp.shell.currentWidget.context.model.dirty", timeout=20_000)
+        saved = path.read_text()
+
+        notes = _open(context, url)  # the second window: the notebook, outside the deck
+        # the deck, saved as on, opens there too and is switched off as the window starts
+        notes.wait_for_function("document.body.dataset.jpDeckMode !== 'presenting'", timeout=15_000)
+        page.bring_to_front()
+
+        slides, blank = [], "document.getElementById('flappy-deck-blank').classList.contains('flappy-deck-mod-shown')"
+        for key in ["PageDown", "ArrowRight", "PageDown", "PageDown", "PageUp", "PageDown"]:
+            before = page.evaluate(SHOWN)
+            page.keyboard.press(key)
+            page.wait_for_timeout(300)
+            slides.append(page.evaluate(SHOWN))
+            assert slides[-1] != before, f"{key} changed nothing on screen: {slides}"
+        page.keyboard.press("b")
+        assert page.evaluate(blank), "B (a remote's blank-screen key) blacks the screen out"
+        page.keyboard.press("b")
+        assert not page.evaluate(blank) and page.evaluate("jupyterapp.shell.currentWidget.content.widgets.length") == \
+            len(DEMO_CELLS), "B inserted a cell"
+        for key in ["a", "x", "d", "d", "m", "Enter", "z"]:  # stray keys: nothing edits the slide
+            page.keyboard.press(key)
+        assert page.evaluate("jupyterapp.shell.currentWidget.content.widgets.length") == len(DEMO_CELLS)
+        assert page.evaluate("document.body.dataset.jpDeckMode") == "presenting"
+
+        # the player: a real click on Play plays, and the output stays whole
+        readout = "() => document.querySelector('.jp-Deck .jp-deck-mod-visible .widget-play')" \
+                  ".parentElement.querySelector('.widget-readout').textContent"
+        step = int(page.evaluate(readout))
+        page.locator(".jp-Deck .jp-deck-mod-visible .widget-play button").first.click()
+        page.wait_for_timeout(800)
+        assert int(page.evaluate(readout)) > step, "Play did not play"
+        assert page.evaluate("document.querySelectorAll('.jp-mod-outputsScrolled').length") == 0
+
+        # back through every widget slide, dragging each slider
+        finals = {}
+        for _ in range(3):
+            page.keyboard.press("PageUp")
+            page.wait_for_timeout(300)
+        assert notes.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex") == \
+            page.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex"), "the notes window follows"
+        for _ in range(3):
+            handles = page.locator(".jp-Deck .jp-deck-mod-visible .widget-slider .noUi-handle")
+            for i in range(handles.count()):
+                finals[f"{page.evaluate(SHOWN)}/{i}"] = _drag(page, handles.nth(i), 60)
+            if handles.count():  # arrows move the slider just dragged, not the slide
+                where, values = page.evaluate(SHOWN), page.evaluate(READOUTS)
+                page.keyboard.press("ArrowLeft")
+                page.wait_for_timeout(300)
+                assert page.evaluate(SHOWN) == where and page.evaluate(READOUTS) != values
+            page.keyboard.press("PageDown")
+            page.wait_for_timeout(300)
+        assert len(finals) == 7, finals
+        # (seconds, pictures) from letting go of each slider to its final picture; the time is wall
+        # time on a shared machine (the kernel's CPU per picture is benchmarks/bench_widgets.py's)
+        assert all(after <= 2 for _, after in finals.values()), f"a drag queued its values: {finals}"
+        assert max(final for final, _ in finals.values()) < 2.0, f"slow to settle: {finals}"
+        errors = notes.evaluate("[...document.querySelectorAll('.jp-OutputArea-output')]"
+                                ".filter(o => o.textContent.includes('model not found')).length")
+        assert errors == 0, "the notes window shows the widgets"
+
+        page.reload()
+        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+        page.wait_for_timeout(1000)
+        assert path.read_text() == saved, "presenting changed the saved notebook"
+        assert '"scrolled"' not in saved
+
+        # a fresh kernel (the next lecture, before Run All): the deck is off, every widget shows its picture
+        with urllib.request.urlopen(f"{url}/api/sessions") as answer:
+            for session in json.load(answer):
+                urllib.request.urlopen(urllib.request.Request(f"{url}/api/sessions/{session['id']}", method="DELETE"))
+        notes.close()
+        page.reload()
+        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+        page.wait_for_function("document.querySelectorAll('.flappy-deck-picture').length === 4", timeout=30_000)
+        assert page.evaluate("document.body.dataset.jpDeckMode") != "presenting", "the deck reopened by itself"
+    finally:
+        context.close()
