@@ -56,6 +56,12 @@ window.MathJax = {
   tex2jax: {inlineMath: [["$", "$"], ["\\(", "\\)"]], displayMath: [["$$", "$$"], ["\\[", "\\]"]],
             processEscapes: true, processEnvironments: true},
   "HTML-CSS": {availableFonts: [], preferredFont: null, webFont: "STIX-Web", imageFont: null},
+  // NativeMML's styles (for the hidden MathML that screen readers read) name TeX fonts that
+  // jupyter-server-mathjax does not ship: local() names them without a request
+  NativeMML: {styles: Object.fromEntries([["Caligraphic", "Regular"], ["Caligraphic", "Bold"],
+    ["AMS", "Regular"], ["Script", "Regular"], ["Fraktur", "Regular"], ["Fraktur", "Bold"]].map(([name, face], i) =>
+    [`@font-face /*${i + 1}*/`, {"font-family": `MathJax_${name}-WEB`, "font-weight": face === "Bold" ? "bold" : "normal",
+                                 src: `local('MathJax_${name}-${face}')`}]))},
 };
 </script>
 <script src="{{ resources.mathjax_url }}"></script>
@@ -81,6 +87,8 @@ Reveal.on("slidechanged", function (event) {
   .reveal h1, .reveal h2, .reveal h3 { text-transform: none; }
   /* a checker's quoted text (the reflection's model answer) uses the slide's width, not the theme's 70% */
   .reveal blockquote { width: auto; margin: 10px 0; }
+  /* a click on a slide leaves no focus ring round the cell */
+  .reveal .jp-Cell:focus, .reveal .jp-Cell-inputWrapper:focus, .reveal [tabindex]:focus { outline: none; }
 </style>
 {% endblock footer_js %}
 """.replace("@WIDTH@", str(WIDTH)).replace("@HEIGHT@", str(HEIGHT))

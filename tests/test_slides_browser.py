@@ -89,6 +89,8 @@ def _offline_page(browser, url):
 
     context.route("**/*", route)
     page = context.new_page()
+    # a file the deck asks for and does not have (a font, a script): file:// fails the request
+    page.on("requestfailed", lambda r: None if r.url.startswith(("about:", "data:")) else refused.append(r.url))
     page.goto(url)
     page.wait_for_function("window.Reveal && Reveal.isReady()", timeout=20_000)
     page.evaluate(f"Reveal.configure({{width: {WIDTH}, height: {HEIGHT}, margin: 0, minScale: 1, maxScale: 1,"
@@ -110,7 +112,8 @@ def test_every_slide_fits_1280x720(browser, decks, name):
                     what = ", ".join(f"{over} px too {word}" for over, word in ((over_h, "tall"), (over_w, "wide"))
                                      if over > 0)
                     overflow.append(f"slide {h}.{v} {m['heading']!r}: {m['height']}x{m['width']} px, {what}")
-        assert not refused, f"{name}: the deck asked the network for {refused}"
+        page.wait_for_timeout(300)  # the last slide's fonts
+        assert not refused, f"{name}: the deck asked the network, or its folder, for what is not there: {refused}"
         assert stacks, f"{name}: reveal.js found no slides"
         assert not overflow, f"{name}: {len(overflow)} slide(s) overflow {WIDTH}x{HEIGHT}:\n  " + "\n  ".join(overflow)
     finally:
@@ -159,10 +162,12 @@ def _free_port():
 
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
-    """JupyterLab with the series' deck (jupyterlab-slideshow, flappy-deck, the deck's file manager).
+    """JupyterLab with the series' deck: jupyterlab-slideshow, this checkout's flappy-deck, the deck's file manager.
 
-    Its settings, workspaces and extension path are the test's own, so nothing of the
-    user's JupyterLab is read or written; the notebook is DEMO_CELLS, in a temporary folder.
+    The file manager is the one ``make setup`` configures for the environment (its
+    ``etc/jupyter/jupyter_server_config.json``); settings, workspaces and the extension
+    path are the test's own, so nothing of the user's JupyterLab is read or written.
+    The notebook is DEMO_CELLS, in a temporary folder.
     """
     import signal
     import subprocess
@@ -189,7 +194,6 @@ def lab(tmp_path_factory):
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
          "--IdentityProvider.token=",
          "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={notebooks}",
-         "--ServerApp.contents_manager_class=flappy.slides.DeckContentsManager",
          f"--LabApp.user_settings_dir={root / 'settings'}", f"--LabApp.workspaces_dir={root / 'workspaces'}",
          "--LabApp.expose_app_in_browser=True"],
         env=env, stdout=subprocess.DEVNULL, stderr=(root / "server.log").open("w"), start_new_session=True)
