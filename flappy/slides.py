@@ -60,7 +60,8 @@ window.MathJax = {
   // jupyter-server-mathjax does not ship: local() names them without a request
   NativeMML: {styles: Object.fromEntries([["Caligraphic", "Regular"], ["Caligraphic", "Bold"],
     ["AMS", "Regular"], ["Script", "Regular"], ["Fraktur", "Regular"], ["Fraktur", "Bold"]].map(([name, face], i) =>
-    [`@font-face /*${i + 1}*/`, {"font-family": `MathJax_${name}-WEB`, "font-weight": face === "Bold" ? "bold" : "normal",
+    [`@font-face /*${i + 1}*/`, {"font-family": `MathJax_${name}-WEB`,
+                                 "font-weight": face === "Bold" ? "bold" : "normal",
                                  src: `local('MathJax_${name}-${face}')`}]))},
 };
 </script>
