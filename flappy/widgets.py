@@ -6,8 +6,10 @@ the lesson. Pictures are drawn off-screen (a bare matplotlib ``Figure``, no
 pyplot, so nothing is shown twice and no ipympl is needed) in the slide style of
 :mod:`flappy.plots.base` at its size and dpi (the static twin's pixels), and
 handed to an ``ipywidgets.Image`` as PNG bytes, shown at their own width so that
-the browser never stretches them. A redraw takes well under 0.3 s (the chunking
-widget re-flies the episode too), a frame of the episode player a few milliseconds.
+the browser never stretches them. A redraw takes under 0.3 s of kernel CPU
+(``benchmarks/bench_widgets.py``; the chunking widget flies its episodes once, when
+it is made), a frame of the episode player a few milliseconds; a drag draws only
+its latest value (:class:`_Canvas`).
 Sliders never move each other, except where the widget says so.
 
 | widget | its static twin |
