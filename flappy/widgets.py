@@ -9,7 +9,7 @@ handed to an ``ipywidgets.Image`` as PNG bytes, shown at their own width so that
 the browser never stretches them. A redraw takes under 0.3 s of kernel CPU
 (``benchmarks/bench_widgets.py``; the chunking widget flies its episodes once, when
 it is made), a frame of the episode player a few milliseconds; a drag draws only
-its latest value (:class:`_Canvas`).
+its latest value (:class:`~flappy.widget_canvas.Canvas`).
 Sliders never move each other, except where the widget says so.
 
 | widget | its static twin |
@@ -22,170 +22,27 @@ Sliders never move each other, except where the widget says so.
 
 from __future__ import annotations
 
-import base64
-import io
-import threading
-import time
-from collections.abc import Callable
 from functools import cache
 
 import ipywidgets as W
-import matplotlib as mpl
 import numpy as np
 import torch
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
-from PIL import Image
 
 from flappy import physics as ph
 from flappy.cpu import small_net_cpu
 from flappy.data import ACTION_CHUNK, EXECUTE_STEPS
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EVAL_SEED, ChunkController, Policy, evaluate
-from flappy.plots.base import MODES, SLIDE_DPI, SLIDE_STYLE
+from flappy.plots.base import MODES
 from flappy.plots.chunking import busiest_window, plot_receding_horizon
 from flappy.plots.controller import plot_pd_response
 from flappy.plots.frames import default_step, episode_frame, frame_caption
 from flappy.plots.losses import bimodal_targets, plot_mse_vs_l1
 from flappy.rollout import Episode, rollout
+from flappy.widget_canvas import Canvas, Demo, frame_png, native
 
-DPI = SLIDE_DPI  # the static twins' dpi: a picture's pixels are shown one to one, never stretched
 _ROW = W.Layout(flex_flow="row wrap")  # sliders wrap onto a second row in a narrow cell
-
-
-def _native(width: int) -> W.Layout:
-    """An Image layout that shows ``width`` px one to one, shrinking (never growing) to fit a narrow cell."""
-    return W.Layout(width=f"{width}px", max_width="100%", height="auto")
-
-
-class _Canvas:
-    """One off-screen figure with a single Axes, redrawn into an ``ipywidgets.Image``.
-
-    A drag sends a stream of slider values, faster than a picture can be drawn. In a
-    kernel, :meth:`request` therefore draws in a worker thread and keeps only the latest
-    request waiting while it draws: the values in between are dropped, a draw overtaken
-    by a newer value stops before rendering (unless the picture on screen is older than
-    ``FOLLOW``), and the picture is final about one draw after the hand stops. Pictures
-    already drawn are kept by ``key`` (the slider values), so going back to a value
-    costs nothing. Outside a kernel (tests, benchmarks) a request draws at once.
-    """
-
-    KEEP = 64  # pictures kept: a few drags back and forth over a slider (about 100 kB each)
-    FOLLOW = 0.4  # s: during a drag, a picture at least this often (a draw in between may be given up)
-
-    def __init__(self, figsize: tuple[float, float], margins: tuple[float, float, float, float]):
-        # Fixed margins (left, bottom, right, top): a layout engine would double the time of a redraw.
-        with mpl.rc_context(SLIDE_STYLE):
-            self.figure, self.margins = Figure(figsize=figsize, dpi=DPI), margins
-        FigureCanvasAgg(self.figure)
-        self.image = W.Image(format="png", layout=_native(round(figsize[0] * DPI)))
-        self.background = _in_kernel()
-        self._pictures: dict[object, bytes] = {}
-        self._waiting: tuple[object, Callable[[Axes], object]] | None = None
-        self._latest: object = None
-        self._shown = 0.0  # time.monotonic() when the worker last showed a picture
-        self._lock = threading.Lock()
-        self._idle = threading.Event()
-        self._idle.set()
-
-    def draw(self, plot: Callable[[Axes], object]) -> bytes:
-        """Draw ``plot(ax)`` now and show it; returns the PNG."""
-        self.image.value = png = self._render(plot)
-        return png
-
-    def _render(self, plot: Callable[[Axes], object], stale: Callable[[], bool] = lambda: False) -> bytes | None:
-        """The PNG of ``plot(ax)``; None if ``stale()`` turns True before the costly steps (rendering, encoding)."""
-        with mpl.rc_context(SLIDE_STYLE):  # the slide's fonts and lines, whatever the notebook's style
-            self.figure.clear()  # which also resets the margins
-            self.figure.subplots_adjust(*self.margins)
-            plot(self.figure.add_subplot())
-            if stale():
-                return None
-            self.figure.canvas.draw()  # once: savefig would render the figure a second time
-        if stale():
-            return None
-        return frame_png(np.asarray(self.figure.canvas.buffer_rgba())[..., :3])
-
-    def request(self, key: object, plot: Callable[[Axes], object]) -> None:
-        """Show the picture of ``key`` (kept, or drawn by ``plot(ax)``), dropping any older request still waiting."""
-        with self._lock:
-            self._latest = key
-            if key in self._pictures:
-                self._waiting = None
-                self.image.value = self._pictures[key]
-                return
-        if not self.background or not self.image.value:  # the first picture is there when the cell ends
-            self._keep(key, self.draw(plot))
-            return
-        with self._lock:
-            start, self._waiting = self._waiting is None and self._idle.is_set(), (key, plot)
-            if start:
-                self._idle.clear()
-        if start:
-            threading.Thread(target=self._drain, daemon=True, name="flappy-widget-redraw").start()
-
-    def wait(self, timeout: float | None = None) -> bool:
-        """Block until no redraw is running or waiting (True), or ``timeout`` s pass (False)."""
-        return self._idle.wait(timeout)
-
-    def _overtaken(self) -> bool:
-        """A newer value is waiting, and the picture on screen is recent: give up this one for it.
-
-        During a long drag a picture is still shown every ``FOLLOW`` seconds, so the picture follows the hand.
-        """
-        return self._waiting is not None and time.monotonic() - self._shown < self.FOLLOW
-
-    def _keep(self, key: object, png: bytes) -> None:
-        self._pictures[key] = png
-        while len(self._pictures) > self.KEEP:
-            del self._pictures[next(iter(self._pictures))]
-
-    def _drain(self) -> None:
-        try:
-            while True:
-                with self._lock:
-                    if self._waiting is None:
-                        self._idle.set()
-                        return
-                    (key, plot), self._waiting = self._waiting, None
-                png = self._render(plot, self._overtaken)
-                if png is None:
-                    continue  # a newer value came while drawing: draw that one instead
-                with self._lock:
-                    self._keep(key, png)
-                    if key == self._latest:  # a kept picture shown meanwhile stays
-                        self.image.value, self._shown = png, time.monotonic()
-        finally:
-            self._idle.set()
-
-
-class _Demo(W.VBox):
-    """A widget's box whose output also carries its opening picture as ``image/png``.
-
-    Where the widget cannot be drawn (a notebook opened before its kernel has run:
-    the saved output names a widget the new kernel does not have), JupyterLab's deck
-    (``flappy/labextension``), nbviewer and GitHub show that picture, not the widget's
-    text repr.
-    """
-
-    def __init__(self, children: list[W.Widget], picture: bytes, **kwargs):
-        super().__init__(children, **kwargs)
-        self.picture = picture
-
-    def _repr_mimebundle_(self, **kwargs) -> dict:
-        data = super()._repr_mimebundle_(**kwargs)
-        data["image/png"] = base64.b64encode(self.picture).decode("ascii")
-        return data
-
-
-def _in_kernel() -> bool:
-    """Whether this runs in a Jupyter kernel (where slider events arrive while a picture is drawn)."""
-    try:
-        from IPython import get_ipython
-    except ImportError:
-        return False
-    return getattr(get_ipython(), "kernel", None) is not None
 
 
 def _wide() -> dict:
@@ -208,7 +65,7 @@ def pd_controller_widget() -> W.VBox:
     Returns:
         a VBox: the picture above sliders ``target``, ``kp`` and ``kd``.
     """
-    canvas = _Canvas((10.0, 4.4), (0.1, 0.15, 0.7, 0.84))  # room for a two-line title and the legend
+    canvas = Canvas((10.0, 4.4), (0.1, 0.15, 0.7, 0.84))  # room for a two-line title and the legend
     target = _slider("target (0 = top)", 0.25, 0.05, 0.95, 0.01)
     kp = _slider("kp", ph.KP, 0.5, 8.0, 0.1)
     kd = _slider("kd", ph.KD, 0.0, 3.0, 0.05)
@@ -220,7 +77,7 @@ def pd_controller_widget() -> W.VBox:
     for slider in (target, kp, kd):
         slider.observe(redraw, names="value")
     redraw()
-    box = _Demo([canvas.image, W.HBox([target, kp, kd], layout=_ROW)], canvas.image.value)
+    box = Demo([canvas.image, W.HBox([target, kp, kd], layout=_ROW)], canvas.image.value)
     box.canvas = canvas
     return box
 
@@ -330,7 +187,7 @@ def chunking_widget(
     """
     policy = default_policy(difficulty) if policy is None else policy
     window = busiest_window(simulate_chunking(policy, difficulty, steps=steps, seed=seed))
-    canvas = _Canvas((11.0, 4.6), (0.08, 0.145, 0.72, 0.86))
+    canvas = Canvas((11.0, 4.6), (0.08, 0.145, 0.72, 0.86))
     execute = W.IntSlider(value=EXECUTE_STEPS, min=1, max=ACTION_CHUNK, description="executed", **_wide())
 
     flights = simulate_every_execute(policy, difficulty, window[1], seed)  # a redraw only draws
@@ -348,7 +205,7 @@ def chunking_widget(
 
     execute.observe(redraw, names="value")
     redraw()
-    box = _Demo([canvas.image, W.HBox([execute], layout=_ROW)], canvas.image.value)
+    box = Demo([canvas.image, W.HBox([execute], layout=_ROW)], canvas.image.value)
     box.canvas = canvas
     box.window = window  # the (start, stop) steps shown: busiest_window of the static twin's episode
     return box
@@ -370,7 +227,7 @@ def bimodal_mse_widget() -> W.VBox:
     Returns:
         a VBox: the picture above sliders ``upper``, ``lower`` (px) and ``share upper``.
     """
-    canvas = _Canvas((10.0, 4.6), (0.09, 0.145, 0.74, 0.84))
+    canvas = Canvas((10.0, 4.6), (0.09, 0.145, 0.74, 0.84))
     low, high = 40.0, 408.0
     upper = _slider("upper mode (px)", MODES[0], low, high, 1.0)
     lower = _slider("lower mode (px)", MODES[1], low, high, 1.0)
@@ -383,16 +240,9 @@ def bimodal_mse_widget() -> W.VBox:
     for slider in (upper, lower, weight):
         slider.observe(redraw, names="value")
     redraw()
-    box = _Demo([canvas.image, W.HBox([upper, lower, weight], layout=_ROW)], canvas.image.value)
+    box = Demo([canvas.image, W.HBox([upper, lower, weight], layout=_ROW)], canvas.image.value)
     box.canvas = canvas
     return box
-
-
-def frame_png(frame: np.ndarray) -> bytes:
-    """Encode an ``(H, W, 3)`` uint8 frame as PNG bytes, fast (light compression)."""
-    buffer = io.BytesIO()
-    Image.fromarray(frame).save(buffer, format="png", compress_level=1)
-    return buffer.getvalue()
 
 
 def episode_player(episode: Episode, step: int | None = None, stride: int = 2, interval: int = 60) -> W.VBox:
@@ -413,7 +263,7 @@ def episode_player(episode: Episode, step: int | None = None, stride: int = 2, i
         a VBox: the frame, a Play button linked to a step slider, and a caption.
     """
     start = default_step(episode) if step is None else int(np.clip(step, 0, episode.length))
-    image = W.Image(value=frame_png(episode_frame(episode, start)), format="png", layout=_native(ph.SCREEN_WIDTH))
+    image = W.Image(value=frame_png(episode_frame(episode, start)), format="png", layout=native(ph.SCREEN_WIDTH))
     slider = W.IntSlider(value=start, min=0, max=episode.length, description="step",
                          layout=W.Layout(width="600px", max_width="100%"), style={"description_width": "60px"})
     play = W.Play(value=start, min=0, max=episode.length, step=stride, interval=interval)
@@ -425,4 +275,4 @@ def episode_player(episode: Episode, step: int | None = None, stride: int = 2, i
         caption.value = _NOTE.format(frame_caption(episode, change["new"]))
 
     slider.observe(show, names="value")
-    return _Demo([image, W.HBox([play, slider]), caption], image.value)
+    return Demo([image, W.HBox([play, slider]), caption], image.value)

@@ -36,7 +36,9 @@ def test_opens_with_what_you_will_learn_and_closes_with_a_summary(path):
     nb = nbformat.read(path, as_version=4)
     assert "**You will learn**" in nb.cells[0].source
     shown = [cell for cell in nb.cells if cell.metadata.get("slideshow", {}).get("slide_type") != "notes"]
-    assert "## Summary" in shown[-1].source, "the last cell a student sees is the summary (notes may follow)"
+    closing = shown[-2:] if shown[-1].source.startswith("### Questions") else shown[-1:]  # its own sub-slide
+    assert "## Summary" in closing[0].source, \
+        "the last cell a student sees is the summary, or its questions after it (notes may follow)"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS + sorted(NOTEBOOKS[0].parent.glob("exercises/*.ipynb")),

@@ -14,7 +14,7 @@ from plot_checks import assert_legible, draws_on_given_axes, title_of
 
 import flappy as fb  # noqa: E402
 from flappy import physics as ph  # noqa: E402
-from flappy import widgets  # noqa: E402
+from flappy import widget_canvas, widgets  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
 from flappy.plots import base, chunking, controller, frames, losses, passages, task, trap  # noqa: E402
 from flappy.train import History  # noqa: E402
@@ -380,7 +380,7 @@ def test_the_widgets_are_drawn_in_the_slide_style_at_a_slide_size(hard):
         image = _find(box, W.Image)
         width, height = _png_width(image.value), int.from_bytes(image.value[20:24], "big")
         assert width <= round(100 * base.SLIDE_FIGSIZE[0]) and height <= round(100 * base.SLIDE_FIGSIZE[1])
-    canvas = widgets._Canvas((10.0, 4.4), (0.1, 0.1, 0.9, 0.9))
+    canvas = widget_canvas.Canvas((10.0, 4.4), (0.1, 0.1, 0.9, 0.9))
     canvas.draw(lambda ax: controller.plot_pd_response(ax=ax))
     assert_legible(canvas.figure, "a widget's picture")
 

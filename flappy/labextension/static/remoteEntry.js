@@ -196,7 +196,7 @@
   function pictureFallback(app) {
     // A notebook opened before Run All: its saved outputs name widgets the new kernel does not
     // have, and the widget renderer says "model not found". The series' widgets also save their
-    // opening picture (image/png, flappy.widgets._Demo): show it instead, until Run All.
+    // opening picture (image/png, flappy.widget_canvas.Demo): show it instead, until Run All.
     window.setInterval(function () {
       var panel = currentNotebook(app);
       if (!panel) {
