@@ -14,7 +14,7 @@ SMOKE_TIMEOUT = 600
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("script", ["bench_bc.py", "bench_flow.py", "bench_demos.py"])
+@pytest.mark.parametrize("script", ["bench_bc.py", "bench_flow.py", "bench_demos.py", "bench_widgets.py"])
 def test_a_benchmark_runs_to_the_end(script):
     done = subprocess.run([sys.executable, str(BENCHMARKS / script), "--quick"], capture_output=True, text=True,
                           timeout=SMOKE_TIMEOUT)
