@@ -112,6 +112,20 @@
     });
   }
 
+  function widgetClicks() {
+    // A press on a widget would also make its cell the notebook's active cell, and the deck then
+    // re-lays the slide out between the press and the release: the first click on Play was lost.
+    // The press stays with the widget (its own handlers, deeper down, have run by then).
+    ["mousedown", "pointerdown", "focusin"].forEach(function (kind) {
+      window.addEventListener(kind, function (event) {
+        var widget = presenting() && event.target.closest && event.target.closest(".jp-Deck .jupyter-widgets");
+        if (widget) {
+          widget.addEventListener(kind, function (e) { e.stopPropagation(); }, {once: true});
+        }
+      }, true);
+    });
+  }
+
   function sliderKeys(app) {
     // A click on a slider's track moves its handle but leaves the keyboard on the cell, where
     // the deck takes the arrows. Give the handle the keyboard: the slider then handles the
@@ -254,6 +268,7 @@
       addBlank(app);
       addKeys(app);
       sliderKeys(app);
+      widgetClicks();
       followAndSave(app);
       pictureFallback(app);
       deckStartsOff(app);
