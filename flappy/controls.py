@@ -134,7 +134,7 @@ def dagger_control(seed: int) -> dict:
     for label, relabeler, relabel_demos in [
         ("deterministic", "deterministic", True),
         ("stochastic", "stochastic", True),
-        ("deterministic, demo labels kept", "deterministic", False),
+        ("demo labels kept", "deterministic", False),  # the deterministic relabeller beside the demos' own labels
     ]:
         run = dagger(start.policy, start.demos, relabeler, relabel_demos=relabel_demos, seed=seed)
         final = evaluate(run.policy, "hard", episodes=EVAL_EPISODES, seed=EVAL_SEED, record=True)
@@ -201,9 +201,8 @@ def table(name: str, only: str = "") -> str:
     over seeds ± their std, each seed's mean, and the crashes over all seeds, in the wall and elsewhere."""
     picked = {row: runs for row, runs in rows(name).items() if only in row}
     width = max(len(row) for row in picked)
-    episodes = len(SEEDS) * EVAL_EPISODES
     lines = [f"{'seeds ' + ', '.join(map(str, SEEDS)):<{width}}  {'mean ± std':<10}   {'each seed':<24}   "
-             f"crashes (wall) of {episodes}"]
+             "crashes (wall)"]
     for row, runs in picked.items():
         mean, std = spread(runs)
         seeds = " ".join(f"{run['mean']:4.0f}" for run in runs)

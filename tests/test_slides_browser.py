@@ -128,7 +128,7 @@ def test_every_slide_fits_1280x720(browser, decks, name):
 
 # --------------------------------------------------------------------------- the live deck in JupyterLab
 
-LABEXTENSION = slides.ROOT / "flappy" / "labextension"
+LABEXTENSION = slides.root() / "flappy" / "labextension"
 # A lecture's widgets on slides, as the lecture notebooks hold them (a title, "-" cells, a notes
 # cell); a stand-in policy keeps the chunking widget from training one.
 DEMO_CELLS = [
@@ -195,7 +195,7 @@ def lab(tmp_path_factory):
     nbformat.write(nb, notebooks / "deck.ipynb")
     port = _free_port()
     env = {**os.environ, "JUPYTER_PATH": str(root / "share" / "jupyter"), "TQDM_DISABLE": "1",
-           "PYTHONPATH": os.pathsep.join(filter(None, [str(slides.ROOT), os.environ.get("PYTHONPATH")]))}
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(slides.root()), os.environ.get("PYTHONPATH")]))}
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
          "--IdentityProvider.token=",
