@@ -14,6 +14,7 @@ Introduced for the nbgrader course (``docs/nbgrader.md``).
 from __future__ import annotations
 
 import os
+import warnings
 
 # What one graded run of each long call may do: enough for every lecture cell to run and print, far
 # too little to teach from (the numbers then mean nothing, and the feedback says so nowhere else).
@@ -42,4 +43,11 @@ def grading_size(name: str, value: int) -> int:
         raise ValueError(f"no grading budget for {name!r}; the budgets are {', '.join(CAPS)}")
     if not grading() or isinstance(value, bool) or not isinstance(value, int):
         return value  # the caller's own check names a value that is no size
+    if value > CAPS[name] and name not in _SAID:
+        _SAID.add(name)  # said once per kind of size, so a graded notebook says what ran smaller, and no more
+        warnings.warn(f"grading size: {name} {value} -> {CAPS[name]} (NBGRADER_EXECUTION is set; this cell's "
+                      "numbers are not the lecture's)", stacklevel=3)
     return min(value, CAPS[name])
+
+
+_SAID: set[str] = set()
