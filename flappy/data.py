@@ -13,10 +13,7 @@ import numpy as np
 
 from flappy import arguments
 from flappy.chunking import ACTION_CHUNK
-from flappy.expert import (
-    Expert,
-    commit_mask,  # noqa: F401  (notebooks 02, 06, 07 import it from here; its home is expert)
-)
+from flappy.expert import Expert
 from flappy.grading import grading_size
 from flappy.rollout import Episode, rollout
 
