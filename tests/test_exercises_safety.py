@@ -100,12 +100,16 @@ def test_the_manifest_and_copies_are_written_atomically(folders, monkeypatch):
     assert snapshot(dst) == before and not list(dst.glob(".tmp-*"))
 
 
+def append_to_cell(path, index: int, text: str) -> None:
+    nb = nbformat.read(path, as_version=4)
+    nb.cells[index].source += text
+    nbformat.write(nb, path)
+
+
 def test_an_unwritable_folder_is_one_line_naming_the_path(folders, capsys, monkeypatch):
     src, dst = folders
     write_student_copies(src, dst)
-    nb = nbformat.read(src / "03_tiny.ipynb", as_version=4)
-    nb.cells[0].source += "\nNew."
-    nbformat.write(nb, src / "03_tiny.ipynb")
+    append_to_cell(src / "03_tiny.ipynb", 0, "\nNew.")  # the lecture changed: its copy must be rewritten
     monkeypatch.setattr(files.tempfile, "mkstemp",
                         lambda prefix, dir: (_ for _ in ()).throw(PermissionError(13, "Permission denied", dir)))
     assert main(["--src", str(src), "--dst", str(dst)]) == 2
@@ -116,9 +120,7 @@ def test_an_unwritable_folder_is_one_line_naming_the_path(folders, capsys, monke
 def test_os_errors_are_one_line_and_exit_2(folders, capsys, case):
     src, dst = folders
     write_student_copies(src, dst)
-    nb = nbformat.read(dst / "03_tiny.ipynb", as_version=4)
-    nb.cells[1].source += "\n# mine"
-    nbformat.write(nb, dst / "03_tiny.ipynb")
+    append_to_cell(dst / "03_tiny.ipynb", 1, "\n# mine")  # the student's edit: only --force replaces it
     argv = ["--src", str(src), "--dst", str(dst), "--force"]
     if case == "dst is a file":
         other = src.parent / "copies"
