@@ -77,3 +77,22 @@ def test_every_slide_with_a_figure_or_a_widget_has_speaker_notes(path):
             if any(map(_shows_a_picture, group))
             and not any(c.metadata.get("slideshow", {}).get("slide_type") == "notes" for c in group)]
     assert not bare, f"{path.name}: slides with a figure or widget and no notes cell: {bare}"
+
+
+# Read from the back of a room at the live deck's 18.6 px code (issue 20): longer code goes to flappy or a skipped cell.
+MAX_CODE_LINES_ON_A_SLIDE = 8
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_slide_shows_more_than_eight_lines_of_code(path):
+    nb = nbformat.read(path, as_version=4)
+    crowded = []
+    for group in _slides(nb):
+        shown = [c for c in group if c.cell_type == "code"
+                 and c.metadata.get("slideshow", {}).get("slide_type") not in ("skip", "notes")]
+        lines = sum(len(c.source.splitlines()) for c in shown)
+        if lines > MAX_CODE_LINES_ON_A_SLIDE:
+            heading = next((c.source.splitlines()[0] for c in group if c.cell_type == "markdown"), "(no heading)")
+            crowded.append(f"{heading!r}: {lines} lines")
+    assert not crowded, (f"{path.name}: slides with more than {MAX_CODE_LINES_ON_A_SLIDE} lines of code "
+                         f"(move code to flappy or a skipped cell, or split the slide): {crowded}")
