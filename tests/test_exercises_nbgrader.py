@@ -31,8 +31,9 @@ NOTEBOOKS = REPO / "notebooks"
 CHEAP = ("02_imitation_and_the_expert", "05_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
 
 
-# One nbgrader command grades one notebook, its cells each under EXECUTE_TIMEOUT; the longest (notebook 07,
-# answered) takes NN s on a quiet 2-core machine and NN s with the machine busy: 10x headroom on the busy figure.
+# One nbgrader command grades one assignment's submissions, each cell under EXECUTE_TIMEOUT. The longest test
+# (05: generate, autograde three submissions) takes 40 s on a quiet 2-core machine: 1800 s a command
+# leaves more than 10x for a busy one.
 NBGRADER_TIMEOUT = 1800
 
 
@@ -121,16 +122,6 @@ def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
     return done
 
 
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    """Every assignment generated once, for the test that reads all the releases."""
-    pytest.importorskip("nbgrader")
-    root = tmp_path_factory.mktemp("course")
-    for source in write_course(NOTEBOOKS, root):
-        nbgrader(root, "generate_assignment", source.parent.name)
-    return root
-
-
 def _answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> nbformat.NotebookNode:
     """The released notebook with every answer cell typed in as the lecture notebook has it."""
     answers = {grading(c)["grade_id"]: c.source for c in source.cells if grading(c)["solution"]}
@@ -179,29 +170,19 @@ ASSIGNMENTS = [p.stem for p in lecture_notebooks(NOTEBOOKS)
                if any(map(has_markers, nbformat.read(p, as_version=4).cells))]
 
 
-@pytest.mark.slow
-def test_released_stubs_are_the_student_copies_stubs(course):
+def _stubs_of_the_student_copy(assignment: str) -> dict[str, str]:
     from flappy.exercises.strip import process
 
-    for assignment in ASSIGNMENTS:
-        release = nbformat.read(course / "release" / assignment / f"{assignment}.ipynb", as_version=4)
-        student, _ = process(nbformat.read(NOTEBOOKS / f"{assignment}.ipynb", as_version=4), int(assignment[:2]))
-        stubs = {cell.id: cell.source for cell in student.cells}
-        answers = [cell for cell in release.cells if grading(cell).get("solution")]
-        assert answers and all(cell.source == stubs[cell.id] for cell in answers), assignment
-        assert "YOUR CODE HERE" not in "".join(cell.source for cell in answers)
+    student, _ = process(nbformat.read(NOTEBOOKS / f"{assignment}.ipynb", as_version=4), int(assignment[:2]))
+    return {cell.id: cell.source for cell in student.cells}
 
 
-# Each submission is graded in a course of its own, so that pytest-xdist spreads the notebook runs over the
-# workers: autograding one submission executes its whole notebook (an unattempted exercise falls back to the
-# reference), and one assignment's three in a row were the longest unit of the suite.
-SUBMISSIONS = [(a, student) for a in ASSIGNMENTS for student in ("blank", "wrong", "answers")
-               if student != "wrong" or a in CHEAP]
-
-
+# One course an assignment, so that pytest-xdist spreads the notebook runs over the workers; inside it, one
+# autograde command grades every submission (blank, wrong, answers): nbgrader takes about 3 s to start, and a
+# course of its own for each submission spent more on generating and starting than on grading.
 @pytest.mark.slow
-@pytest.mark.parametrize("assignment, student", SUBMISSIONS)
-def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment, student):
+@pytest.mark.parametrize("assignment", ASSIGNMENTS)
+def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment):
     pytest.importorskip("nbgrader")
     from nbgrader.api import Gradebook
 
@@ -213,29 +194,35 @@ def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment,
     released = course / "release" / assignment / name
     released_text = released.read_text()
     assert "### BEGIN SOLUTION" not in released_text and "### END SOLUTION" not in released_text
+    # the release's stubs are the student copy's, cell for cell
+    stubs = _stubs_of_the_student_copy(assignment)
+    answers = [cell for cell in nbformat.read(released, as_version=4).cells if grading(cell).get("solution")]
+    assert answers and all(cell.source == stubs[cell.id] for cell in answers), assignment
+    assert "YOUR CODE HERE" not in "".join(cell.source for cell in answers)
+
     full = _points(source)
-    if student == "blank":
-        nb, expected = nbformat.read(released, as_version=4), 0.0
-    elif student == "answers":
-        nb, expected = _answered(nbformat.read(released, as_version=4), source), full
-    else:
-        nb, spoiled = _wrong(_answered(nbformat.read(released, as_version=4), source))
-        expected = full - _points(source, after=spoiled)
-    folder = course / "submitted" / student / assignment
-    folder.mkdir(parents=True, exist_ok=True)
-    nbformat.write(nb, folder / name)
-    nbgrader(course, "autograde", assignment, "--student", student)
+    submissions = {"blank": (nbformat.read(released, as_version=4), 0.0),
+                   "answers": (_answered(nbformat.read(released, as_version=4), source), full)}
+    if assignment in CHEAP:
+        wrong, spoiled = _wrong(_answered(nbformat.read(released, as_version=4), source))
+        submissions["wrong"] = (wrong, full - _points(source, after=spoiled))
+    for student, (nb, _) in submissions.items():
+        folder = course / "submitted" / student / assignment
+        folder.mkdir(parents=True, exist_ok=True)
+        nbformat.write(nb, folder / name)
+    nbgrader(course, "autograde", assignment)  # every student who submitted
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
-        score = gb.find_submission(assignment, student).code_score
         # the maximum also counts code answers graded by hand (5.2's reflection), which autograde leaves at 0
         assert gb.find_assignment(assignment).max_code_score == full + _manual_code_points(source) and full > 0
-    assert score == expected
-    if student == "wrong":
-        assert 0 < score < full or expected == 0
-    if student == "answers" and assignment in CHEAP:
-        validated = nbgrader(course, "validate", str(folder / name))
+        scores = {student: gb.find_submission(assignment, student).code_score for student in submissions}
+    assert scores == {student: expected for student, (_, expected) in submissions.items()}, \
+        f"{assignment}: graded {scores}, out of {full} autograded points"
+    if "wrong" in scores:
+        assert 0 < scores["wrong"] < full or submissions["wrong"][1] == 0
+    if assignment == CHEAP[0]:  # what a student runs before submitting (the answers' full score is the same tests)
+        validated = nbgrader(course, "validate", str(course / "submitted" / "answers" / assignment / name))
         assert "Success! Your notebook passes all the tests." in validated.stdout, validated.stdout
-    print(f"{assignment}, {student}: {time.perf_counter() - started:.0f} s")
+    print(f"{assignment}, {len(submissions)} submissions: {time.perf_counter() - started:.0f} s")
 
 
 def test_the_config_sets_what_nbgrader_needs_to_run_unattended(tmp_path):
