@@ -66,11 +66,13 @@ def pytest_collection_modifyitems(config, items):
 
     A test that shares nothing with its file (only function- or session-scoped
     fixtures) stays a unit of its own, so a file of independent slow tests
-    (one notebook run each) spreads over the workers.
+    (one notebook run each) spreads over the workers. A test that names its
+    group (``@pytest.mark.xdist_group(TRAINED_ONCE)``, tests/trained_once.py)
+    keeps it.
     """
     items.sort(key=_rank)  # stable: within a rank, pytest's order
     for item in items:
         if item.path.suffix == ".ipynb" and hasattr(item, "output_timeout"):
             item.output_timeout = OUTPUT_TIMEOUT
-        if _shares_state_within_its_file(item):
+        if _shares_state_within_its_file(item) and item.get_closest_marker("xdist_group") is None:
             item.add_marker(pytest.mark.xdist_group(item.path.relative_to(config.rootpath).as_posix()))

@@ -4,8 +4,10 @@ import json
 
 import numpy as np
 import pytest
+from trained_once import in_the_group
 
 import flappy as fb
+from flappy import figures
 from flappy.cli import build_parser
 from flappy.cli import main as cli_main
 from flappy.dagger import (
@@ -143,9 +145,10 @@ def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
 
 
 @pytest.mark.slow
+@in_the_group
 def test_dagger_with_the_deterministic_relabeller_escapes_the_trap():
     run = dagger_recipe("hard", relabeler="deterministic")
-    bc = fb.recipes.bc_recipe("hard", seed=0)
+    _, bc, _ = figures.runs()  # bc_recipe("hard", seed=0, record=True), trained once (tests/trained_once.py)
     np.testing.assert_array_equal(run.results[0].lengths, bc.result.lengths)  # round 0 is the BC recipe
     assert run.results[0].mean <= 500
     assert run.result.mean >= 800, run

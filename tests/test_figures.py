@@ -3,26 +3,22 @@
 from __future__ import annotations
 
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
+from trained_once import in_the_group
 
 from flappy import figures
 
-ROOT = Path(__file__).resolve().parent.parent
-
 
 @pytest.mark.slow
+@in_the_group
 def test_committed_figures_match_the_code():
-    """Retrains BC on easy and hard, flow matching and DAgger (two relabellers) once, redraws every figure: ~40 s."""
-    done = subprocess.run([sys.executable, "-m", "flappy.figures", "--check"], cwd=ROOT, capture_output=True,
-                          text=True, timeout=1800)  # 146 s measured on a busy 2-core machine
-    assert done.returncode == 0, done.stderr + done.stdout
-    assert "all match" in done.stdout
+    """Retrains BC on easy and hard, flow matching and DAgger (two relabellers) once, redraws every figure
+    (about 45 s). In this process, so that the tests of flow and DAgger reuse the runs (tests/trained_once.py);
+    ``python -m flappy.figures --check`` is the same check from the command line."""
+    assert figures.check() == []
 
 
 @pytest.fixture

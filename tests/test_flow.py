@@ -5,13 +5,15 @@ import json
 import numpy as np
 import pytest
 import torch
+from trained_once import in_the_group
 
 import flappy as fb
+from flappy import figures
 from flappy.checks import check_flow_pair
 from flappy.cli import build_parser
 from flappy.cli import main as cli_main
 from flappy.flow import ACTION_SCALE, SAMPLE_STEPS, flow_pair, time_features
-from flappy.recipes import FLOW_DEMO_EPISODES, FLOW_EPOCHS, flow_recipe
+from flappy.recipes import FLOW_DEMO_EPISODES, FLOW_EPOCHS
 
 GAP_HALF = 37.5 / 448  # an opening's half height, normalised
 
@@ -149,12 +151,14 @@ def test_command_line_prints_json(tmp_path, capsys):
     assert json.loads(written.read_text()) == printed
 
 
-# The recipe itself: about 25 s of training on one CPU thread.
+# The recipe itself: about 25 s of training on one CPU thread, once a run (tests/trained_once.py).
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def hard_flow():
-    return flow_recipe("hard", seed=0)
+    """``flow_recipe("hard", seed=0, record=True)``, as flappy.figures trained it (record only keeps frames)."""
+    flow, _, _ = figures.escape_runs()
+    return flow
 
 
 def first_commit_states(states: np.ndarray) -> np.ndarray:
@@ -177,6 +181,7 @@ def shares(policy, state: np.ndarray, samples: int = 200) -> tuple[float, float,
 
 
 @pytest.mark.slow
+@in_the_group
 def test_flow_escapes_the_trap_on_hard(hard_flow):
     result = hard_flow.result
     assert result.mean >= 800, result
@@ -185,6 +190,7 @@ def test_flow_escapes_the_trap_on_hard(hard_flow):
 
 
 @pytest.mark.slow
+@in_the_group
 def test_flow_samples_are_bimodal_where_the_expert_splits(hard_flow):
     held_out = fb.collect_demos("hard", episodes=10, seed=500)
     index = first_commit_states(held_out.states)
@@ -196,7 +202,8 @@ def test_flow_samples_are_bimodal_where_the_expert_splits(hard_flow):
     split = np.array([shares(hard_flow.policy, held_out.states[i], 100) for i in index[:20]])
     assert np.mean((split[:, 0] >= 0.25) & (split[:, 1] >= 0.25)) >= 0.8, split
     # while BC's one answer sits in the wall between the gaps
-    bc = fb.recipes.bc_recipe("hard", seed=0, eval_episodes=None).policy
+    _, hard_bc, _ = figures.runs()  # bc_recipe("hard", seed=0, record=True): the same policy as without record
+    bc = hard_bc.policy
     with torch.no_grad():
         end = float(bc(torch.as_tensor(state[None]))[0, -1])
     assert state[1] + GAP_HALF < end < state[2] - GAP_HALF
