@@ -20,3 +20,12 @@ def test_a_benchmark_runs_to_the_end(script):
                           timeout=SMOKE_TIMEOUT)
     assert done.returncode == 0, done.stderr[-2000:]
     assert done.stdout.strip(), f"{script} printed nothing"
+
+
+def test_the_live_deck_walk_names_what_it_can_present():
+    """benchmarks/bench_live_deck.py presents lectures in a browser (minutes: run by hand); a wrong name is refused
+    before anything starts."""
+    done = subprocess.run([sys.executable, str(BENCHMARKS / "bench_live_deck.py"), "99"], capture_output=True,
+                          text=True, timeout=60)
+    assert done.returncode == 2
+    assert "no lecture 99: choose from 01 02 03 04 05 06 07" in done.stderr

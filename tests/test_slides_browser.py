@@ -16,6 +16,7 @@ import os
 import shutil
 
 import pytest
+from live_lab import APP_READY, KERNEL_IDLE, drag, running_lab
 
 from flappy import slides
 
@@ -27,18 +28,26 @@ CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-b
 
 # How many vertical slides each horizontal slide holds (1 when it has no sub-slides).
 STACKS = "Reveal.getHorizontalSlides().map(s => Math.max(1, s.querySelectorAll(':scope > section').length))"
-# Show slide (h, v), wait for MathJax to settle, then measure the slide and anything cut off inside it.
-MEASURE = """async ([h, v]) => {
-  Reveal.slide(h, v);
-  if (window.MathJax && MathJax.Hub) { await new Promise(done => MathJax.Hub.Queue(done)); }
-  const section = Reveal.getCurrentSlide();
-  const heading = section.querySelector("h1, h2, h3, h4");
-  let clipped = 0;
-  for (const el of section.querySelectorAll("pre, table, .jp-OutputArea-output, .jp-RenderedHTMLCommon")) {
-    clipped = Math.max(clipped, el.scrollWidth - el.clientWidth);
+# Show every slide (h, v) in turn, wait for MathJax to settle on it, then measure it and anything cut off
+# inside it: one call for the whole deck (a call a slide spent more on the round trips than on the slides).
+MEASURE_ALL = """async (stacks) => {
+  const found = [];
+  for (let h = 0; h < stacks.length; h++) {
+    for (let v = 0; v < stacks[h]; v++) {
+      Reveal.slide(h, v);
+      if (window.MathJax && MathJax.Hub) { await new Promise(done => MathJax.Hub.Queue(done)); }
+      const section = Reveal.getCurrentSlide();
+      const heading = section.querySelector("h1, h2, h3, h4");
+      let clipped = 0;
+      for (const el of section.querySelectorAll("pre, table, .jp-OutputArea-output, .jp-RenderedHTMLCommon")) {
+        clipped = Math.max(clipped, el.scrollWidth - el.clientWidth);
+      }
+      found.push({h, v, height: section.scrollHeight,
+                  width: Math.max(section.scrollWidth, section.offsetWidth + clipped),
+                  heading: heading ? heading.textContent.replace("\u00b6", "").trim() : "(no heading)"});
+    }
   }
-  return {height: section.scrollHeight, width: Math.max(section.scrollWidth, section.offsetWidth + clipped),
-          heading: heading ? heading.textContent.replace("¶", "").trim() : "(no heading)"};
+  return found;
 }"""
 
 
@@ -110,14 +119,12 @@ def test_every_slide_fits_1280x720(browser, decks, name):
     try:
         stacks = page.evaluate(STACKS)
         overflow = []
-        for h, count in enumerate(stacks):
-            for v in range(count):
-                m = page.evaluate(MEASURE, [h, v])
-                over_h, over_w = m["height"] - HEIGHT, m["width"] - WIDTH
-                if over_h > 0 or over_w > 0:
-                    what = ", ".join(f"{over} px too {word}" for over, word in ((over_h, "tall"), (over_w, "wide"))
-                                     if over > 0)
-                    overflow.append(f"slide {h}.{v} {m['heading']!r}: {m['height']}x{m['width']} px, {what}")
+        for m in page.evaluate(MEASURE_ALL, stacks):
+            over_h, over_w = m["height"] - HEIGHT, m["width"] - WIDTH
+            if over_h > 0 or over_w > 0:
+                what = ", ".join(f"{over} px too {word}" for over, word in ((over_h, "tall"), (over_w, "wide"))
+                                 if over > 0)
+                overflow.append(f"slide {m['h']}.{m['v']} {m['heading']!r}: {m['height']}x{m['width']} px, {what}")
         page.wait_for_timeout(300)  # the last slide's fonts
         assert not refused, f"{name}: the deck asked the network, or its folder, for what is not there: {refused}"
         assert stacks, f"{name}: reveal.js found no slides"
@@ -128,7 +135,6 @@ def test_every_slide_fits_1280x720(browser, decks, name):
 
 # --------------------------------------------------------------------------- the live deck in JupyterLab
 
-LABEXTENSION = slides.root() / "flappy" / "labextension"
 # A lecture's widgets on slides, as the lecture notebooks hold them (a title, "-" cells, a notes
 # cell); a stand-in policy keeps the chunking widget from training one.
 DEMO_CELLS = [
@@ -147,9 +153,6 @@ DEMO_CELLS = [
                   "widgets.episode_player(flight)"),
     ("markdown", "slide", "## The end"),
 ]
-KERNEL_IDLE = ("(() => { const w = jupyterapp.shell.currentWidget; const k = w && w.sessionContext"
-               " && w.sessionContext.session && w.sessionContext.session.kernel;"
-               " return !!k && k.status === 'idle'; })()")
 SHOWN = ("() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
          " c.classList.contains('jp-deck-mod-visible') && c.classList.contains('jp-deck-mod-onscreen') ? [i] : [])"
          ".join(',')")
@@ -158,98 +161,32 @@ READOUTS = ("() => [...document.querySelectorAll('.jp-Deck .jp-deck-mod-visible 
 PICTURE = "() => document.querySelector('.jp-Deck .jp-deck-mod-visible .widget-image').src"
 
 
-def _free_port():
-    import socket
-
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
-    """JupyterLab with the series' deck: jupyterlab-slideshow, this checkout's flappy-deck, the deck's file manager.
-
-    The file manager is the one ``make setup`` configures for the environment (its
-    ``etc/jupyter/jupyter_server_config.json``); settings, workspaces and the extension
-    path are the test's own, so nothing of the user's JupyterLab is read or written.
-    The notebook is DEMO_CELLS, in a temporary folder.
-    """
-    import signal
-    import subprocess
-    import sys
-    import time
-    import urllib.request
-
+    """JupyterLab with the series' deck (tests/live_lab.py) on DEMO_CELLS, in a temporary folder."""
     import nbformat
 
     root = tmp_path_factory.mktemp("lab")
-    notebooks, extensions = root / "notebooks", root / "share" / "jupyter" / "labextensions"
+    notebooks = root / "notebooks"
     notebooks.mkdir()
-    extensions.mkdir(parents=True)
-    (extensions / "flappy-deck").symlink_to(LABEXTENSION, target_is_directory=True)
     nb = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
                                                            "language": "python"}})
     make = {"markdown": nbformat.v4.new_markdown_cell, "code": nbformat.v4.new_code_cell}
     nb.cells = [make[kind](source, metadata={"slideshow": {"slide_type": slide}}) for kind, slide, source in DEMO_CELLS]
     nbformat.write(nb, notebooks / "deck.ipynb")
-    port = _free_port()
-    env = {**os.environ, "JUPYTER_PATH": str(root / "share" / "jupyter"), "TQDM_DISABLE": "1",
-           "PYTHONPATH": os.pathsep.join(filter(None, [str(slides.root()), os.environ.get("PYTHONPATH")]))}
-    server = subprocess.Popen(
-        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
-         "--IdentityProvider.token=",
-         "--ServerApp.password=", "--ServerApp.disable_check_xsrf=True", f"--ServerApp.root_dir={notebooks}",
-         f"--LabApp.user_settings_dir={root / 'settings'}", f"--LabApp.workspaces_dir={root / 'workspaces'}",
-         "--LabApp.expose_app_in_browser=True"],
-        env=env, stdout=subprocess.DEVNULL, stderr=(root / "server.log").open("w"), start_new_session=True)
-    url = f"http://127.0.0.1:{port}"
-    for _ in range(120):
-        try:
-            urllib.request.urlopen(f"{url}/api/status", timeout=1)
-            break
-        except OSError:
-            time.sleep(0.5)
-    else:
-        server.terminate()
-        pytest.fail("JupyterLab did not start:\n" + (root / "server.log").read_text()[-3000:])
-    yield url, notebooks / "deck.ipynb"
-    server.terminate()
     try:
-        server.wait(timeout=10)
-    except subprocess.TimeoutExpired:  # the server and the kernels it started: one process group
-        os.killpg(server.pid, signal.SIGKILL)
-        server.wait(timeout=10)
+        with running_lab(root, notebooks) as url:
+            yield url, notebooks / "deck.ipynb"
+    except RuntimeError as error:
+        pytest.fail(str(error))
 
 
 def _open(context, url):
     page = context.new_page()
     page.goto(f"{url}/lab/tree/deck.ipynb")
-    page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+    page.wait_for_function(APP_READY, timeout=60_000)
     page.wait_for_function(KERNEL_IDLE, timeout=60_000)
     return page
-
-
-def _drag(page, handle, dx, moves=30):
-    """Drag a slider's handle by ``dx`` px as a hand does: the seconds from letting go to the final picture,
-    and how many pictures came after letting go (a widget that queued every value would show dozens)."""
-    import time
-
-    box = handle.bounding_box()
-    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
-    page.mouse.move(x, y)
-    page.mouse.down()
-    for i in range(1, moves + 1):
-        page.mouse.move(x + dx * i / moves, y)
-        page.wait_for_timeout(25)
-    page.mouse.up()
-    let_go, last, final, after = time.monotonic(), page.evaluate(PICTURE), 0.0, 0
-    while time.monotonic() - let_go < 3.0:
-        page.wait_for_timeout(20)
-        now = page.evaluate(PICTURE)
-        if now != last:
-            last, final, after = now, time.monotonic() - let_go, after + 1
-    return round(final, 2), after
 
 
 def test_the_live_deck_with_a_clicker(browser, lab):
@@ -316,7 +253,7 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         for _ in range(3):
             handles = page.locator(".jp-Deck .jp-deck-mod-visible .widget-slider .noUi-handle")
             for i in range(handles.count()):
-                finals[f"{page.evaluate(SHOWN)}/{i}"] = _drag(page, handles.nth(i), 60)
+                finals[f"{page.evaluate(SHOWN)}/{i}"] = drag(page, handles.nth(i), 60, PICTURE, quiet_s=0.6)
             if handles.count():  # arrows move the slider just dragged, not the slide
                 where, values = page.evaluate(SHOWN), page.evaluate(READOUTS)
                 page.keyboard.press("ArrowLeft")
@@ -334,7 +271,7 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         assert errors == 0, "the notes window shows the widgets"
 
         page.reload()
-        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+        page.wait_for_function(APP_READY, timeout=60_000)
         page.wait_for_timeout(1000)
         assert path.read_text() == saved, "presenting changed the saved notebook"
         assert '"scrolled"' not in saved
@@ -345,7 +282,7 @@ def test_the_live_deck_with_a_clicker(browser, lab):
                 urllib.request.urlopen(urllib.request.Request(f"{url}/api/sessions/{session['id']}", method="DELETE"))
         notes.close()
         page.reload()
-        page.wait_for_function("window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')", timeout=60_000)
+        page.wait_for_function(APP_READY, timeout=60_000)
         page.wait_for_function("document.querySelectorAll('.flappy-deck-picture').length === 4", timeout=30_000)
         assert page.evaluate("document.body.dataset.jpDeckMode") != "presenting", "the deck reopened by itself"
     finally:
