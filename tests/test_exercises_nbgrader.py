@@ -112,14 +112,40 @@ def test_the_course_is_deterministic_and_covers_every_exercise(tmp_path, capsys)
 # End to end: real nbgrader generates, autogrades and validates the course.
 
 
+def _path_with_this_python() -> str:
+    return f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"
+
+
 def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    env = dict(os.environ, PATH=_path_with_this_python())
     done = subprocess.run(
         [sys.executable, "-m", "nbgrader", *args], cwd=course, capture_output=True, text=True, env=env,
         timeout=NBGRADER_TIMEOUT,
     )
     assert done.returncode == 0, f"nbgrader {' '.join(args)}:\n{done.stdout}\n{done.stderr}"
     return done
+
+
+def _config(course: Path):
+    """The course's nbgrader_config.py, loaded as nbgrader loads it."""
+    from traitlets.config import Config
+
+    config, path = Config(), course / "nbgrader_config.py"
+    namespace = {"get_config": lambda: config, "__file__": str(path)}
+    exec(compile(path.read_text(), str(path), "exec"), namespace)
+    return config, namespace
+
+
+def _api(course: Path):
+    """nbgrader's own Python API (``nbgrader.apps.NbGraderAPI``, what its formgrader runs) on ``course``: the
+    same converters as the command line, in this process, without a Python start-up (about 3 s) a command."""
+    from nbgrader.apps import NbGraderAPI
+
+    return NbGraderAPI(config=_config(course)[0])
+
+
+def _succeeded(result: dict, what: str) -> None:
+    assert result["success"], f"nbgrader {what}:\n{result.get('log', '')}\n{result.get('error', '')}"
 
 
 def _answered(release: nbformat.NotebookNode, source: nbformat.NotebookNode) -> nbformat.NotebookNode:
@@ -177,19 +203,24 @@ def _stubs_of_the_student_copy(assignment: str) -> dict[str, str]:
     return {cell.id: cell.source for cell in student.cells}
 
 
-# One course an assignment, so that pytest-xdist spreads the notebook runs over the workers; inside it, one
-# autograde command grades every submission (blank, wrong, answers): nbgrader takes about 3 s to start, and a
-# course of its own for each submission spent more on generating and starting than on grading.
+# One course an assignment, so that pytest-xdist spreads the notebook runs over the workers; inside it, every
+# submission (blank, wrong, answers) is graded through nbgrader's Python API: nbgrader takes about 3 s to start,
+# and a course and commands of their own for each submission spent more on starting than on grading. The command
+# line is run by validate here and by test_a_free_text_answer_is_graded_by_hand.
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::sqlalchemy.exc.SAWarning")  # nbgrader's gradebook, as on its command line
 @pytest.mark.parametrize("assignment", ASSIGNMENTS)
-def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment):
+def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, monkeypatch, assignment):
     pytest.importorskip("nbgrader")
     from nbgrader.api import Gradebook
+
+    monkeypatch.setenv("PATH", _path_with_this_python())  # the gradebook runs `alembic` from this environment
 
     started = time.perf_counter()
     course, name = tmp_path / "course", f"{assignment}.ipynb"
     write_course(NOTEBOOKS, course)
-    nbgrader(course, "generate_assignment", assignment)
+    api = _api(course)
+    _succeeded(api.generate_assignment(assignment), f"generate_assignment {assignment}")
     source = nbformat.read(course / "source" / assignment / name, as_version=4)
     released = course / "release" / assignment / name
     released_text = released.read_text()
@@ -210,7 +241,9 @@ def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment)
         folder = course / "submitted" / student / assignment
         folder.mkdir(parents=True, exist_ok=True)
         nbformat.write(nb, folder / name)
-    nbgrader(course, "autograde", assignment)  # every student who submitted
+    for student in submissions:
+        _succeeded(api.autograde(assignment, student), f"autograde {assignment} --student {student}")
+    assert "NBGRADER_EXECUTION" not in os.environ, "grading in this process left its budget on for the next test"
     with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
         # the maximum also counts code answers graded by hand (5.2's reflection), which autograde leaves at 0
         assert gb.find_assignment(assignment).max_code_score == full + _manual_code_points(source) and full > 0
@@ -226,12 +259,8 @@ def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, assignment)
 
 
 def test_the_config_sets_what_nbgrader_needs_to_run_unattended(tmp_path):
-    from traitlets.config import Config
-
     write_course(NOTEBOOKS, tmp_path / "course")
-    config, path = Config(), tmp_path / "course" / "nbgrader_config.py"
-    namespace = {"get_config": lambda: config, "__file__": str(path)}
-    exec(compile(path.read_text(), str(path), "exec"), namespace)
+    config, namespace = _config(tmp_path / "course")
     assert config.CourseDirectory.root == str(tmp_path / "course")
     assert config.CourseDirectory.db_url == f"sqlite:///{tmp_path / 'course' / 'gradebook.db'}"
     assert config.CourseDirectory.course_id == COURSE_ID
