@@ -19,21 +19,25 @@ OUTPUT_TIMEOUT = 60
 # a test whose node id contains an earlier entry starts earlier (measured with --durations on this 2-core
 # machine; the README's Speed section). Everything else follows in pytest's order.
 LONGEST_FIRST = (
+    "tests/test_slides_browser.py",  # one group (a module-scoped browser and server): about 120 s
+    "tests/test_figures.py::test_committed_figures_match_the_code",  # heads the trained-once group: about 60 s
     "notebooks/07_escaping_the_trap.ipynb",
     "test_run_all_on_an_untouched_student_copy_completes[07",
-    "tests/test_figures.py::test_committed_figures_match_the_code",
-    "tests/test_flow.py",
-    "notebooks/06_the_multimodality_trap.ipynb",
-    "test_run_all_on_an_untouched_student_copy_completes[06",
+    "test_nbgrader_grades_blank_wrong_and_right_submissions[02",
+    "test_nbgrader_grades_blank_wrong_and_right_submissions[05",
+    "test_nbgrader_grades_blank_wrong_and_right_submissions[06",
     "test_nbgrader_grades_blank_wrong_and_right_submissions[07",
+    "test_a_free_text_answer_is_graded_by_hand",
+    "test_run_all_on_an_untouched_student_copy_completes[06",
+    "notebooks/06_the_multimodality_trap.ipynb",
+    "tests/test_flow.py",
     "tests/test_dagger.py",
     "tests/test_exercises_nbgrader.py",
     "tests/test_exercises_sync.py",
     "tests/test_lesson.py",
     "tests/test_student_copies_run.py",
-    "notebooks/",
-    "tests/test_slides_browser.py",
     "tests/test_benchmarks.py",
+    "notebooks/",
 )
 
 
