@@ -1,6 +1,6 @@
 """Present every lecture in the live deck as a lecturer with a clicker does, and time the widgets.
 
-    python benchmarks/bench_live_deck.py                 # all seven lectures (about 10 minutes)
+    python benchmarks/bench_live_deck.py                 # all seven lectures (4.5 minutes, quiet 2-core machine)
     python benchmarks/bench_live_deck.py 03 05           # some of them
 
 Each lecture notebook is copied to a temporary folder (the repository's file is
@@ -28,18 +28,13 @@ import statistics
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from live_lab import APP_READY, KERNEL_IDLE, REPO, drag, running_lab  # noqa: E402
+from live_lab import APP_READY, CHROMIUM_ARGS, KERNEL_IDLE, REPO, SHOWN, drag, running_lab, stop_kernels  # noqa: E402
 
-WIDTH, HEIGHT = 1280, 720
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+WIDTH, HEIGHT = 1280, 720  # the projector (flappy.slides.WIDTH, HEIGHT)
 ON_SCREEN = ".jp-Deck .jp-deck-mod-visible.jp-deck-mod-onscreen"
-SHOWN = (f"() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
-         f" c.matches('{ON_SCREEN}') ? [i] : []).join(',')")
 PICTURES = f"() => [...document.querySelectorAll('{ON_SCREEN} .widget-image')].map(i => i.src).join('|')"
 # Run All has finished: every code cell has run (an execution count) and the kernel is idle again.
 ALL_RAN = ("(() => { const nb = jupyterapp.shell.currentWidget.content;"
@@ -106,7 +101,7 @@ def present(browser, url: str, path: Path) -> dict:
                 if key in dragged or not handles.nth(i).is_visible():
                     continue
                 dragged.add(key)
-                final, after = drag(page, handles.nth(i), 60, PICTURES)
+                final, after = drag(page, handles.nth(i), 60, PICTURES, watch_s=1.5)  # well past the 0.3 s aimed at
                 settles.append(final)
                 afters.append(after)
             page.keyboard.press("PageDown")
@@ -131,9 +126,7 @@ def present(browser, url: str, path: Path) -> dict:
             problems.append(f"a drag queued its values: {afters} pictures after letting go")
     finally:
         context.close()
-        with urllib.request.urlopen(f"{url}/api/sessions") as answer:  # this lecture's kernel, stopped
-            for session in json.load(answer):
-                urllib.request.urlopen(urllib.request.Request(f"{url}/api/sessions/{session['id']}", method="DELETE"))
+        stop_kernels(url)  # this lecture's kernel
     return {"lecture": path.stem, "run_all_s": run_all, "views": len(seen), "players": played,
             "sliders": len(settles), "settle_median_s": statistics.median(settles) if settles else 0.0,
             "settle_max_s": max(settles, default=0.0), "pictures_after_max": max(afters, default=0),

@@ -23,6 +23,13 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 LABEXTENSION = REPO / "flappy" / "labextension"
+# Debian's Chromium on this closed network: without the background-networking flags it keeps dialling out.
+CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+# The indices of the deck's cells on screen now, as "3,4": what a key press changed, or did not.
+SHOWN = ("() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
+         " c.classList.contains('jp-deck-mod-visible') && c.classList.contains('jp-deck-mod-onscreen') ? [i] : [])"
+         ".join(',')")
 # The page's JupyterLab (expose_app_in_browser), its notebook shown, and that notebook's kernel idle.
 APP_READY = "window.jupyterapp && document.querySelector('.jp-Notebook .jp-Cell')"
 KERNEL_IDLE = ("(() => { const w = jupyterapp.shell.currentWidget; const k = w && w.sessionContext"
@@ -69,10 +76,7 @@ def running_lab(root: Path, notebooks: Path, startup_s: float = 60.0) -> Iterato
     finally:
         # a throwaway server: its kernels first (each exits when told, or when its parent is gone), then itself
         try:
-            with urllib.request.urlopen(f"{url}/api/kernels", timeout=5) as answer:
-                for kernel in json.load(answer):
-                    urllib.request.urlopen(urllib.request.Request(f"{url}/api/kernels/{kernel['id']}",
-                                                                  method="DELETE"), timeout=5)
+            stop_kernels(url)
         except OSError:
             pass
         os.killpg(server.pid, signal.SIGTERM)
@@ -83,11 +87,23 @@ def running_lab(root: Path, notebooks: Path, startup_s: float = 60.0) -> Iterato
             server.wait(timeout=10)
 
 
-def drag(page, handle, dx: float, pictures: str, moves: int = 30, quiet_s: float = 1.0) -> tuple[float, int]:
+def stop_kernels(url: str) -> None:
+    """Stop every kernel of the server at ``url``, and the sessions that tie them to notebooks (so a notebook
+    opened next starts on a fresh kernel)."""
+    for kind in ("sessions", "kernels"):
+        with urllib.request.urlopen(f"{url}/api/{kind}", timeout=5) as answer:
+            for item in json.load(answer):
+                urllib.request.urlopen(urllib.request.Request(f"{url}/api/{kind}/{item['id']}", method="DELETE"),
+                                       timeout=30)
+
+
+def drag(page, handle, dx: float, pictures: str, watch_s: float, moves: int = 30,
+         quiet_s: float = 0.5) -> tuple[float, int]:
     """Drag a slider's ``handle`` by ``dx`` px as a hand does (``moves`` mouse moves 25 ms apart), then watch
-    the JavaScript ``pictures`` (a function returning what is drawn) until nothing new came for ``quiet_s``
-    (at most 5 s): (seconds from letting go to the last new picture, how many pictures came after letting go).
-    A widget that queued every value of the drag would show dozens after letting go."""
+    the JavaScript ``pictures`` (a function returning what is drawn) for at least ``watch_s`` and until nothing
+    new came for ``quiet_s`` (at most ``watch_s + 5`` s): (seconds from letting go to the last new picture, how
+    many pictures came after letting go). A widget that queued every value of the drag would show dozens after
+    letting go; one slower than ``watch_s`` would go unseen, so ``watch_s`` must exceed the bound checked."""
     box = handle.bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     page.mouse.move(x, y)
@@ -97,7 +113,10 @@ def drag(page, handle, dx: float, pictures: str, moves: int = 30, quiet_s: float
         page.wait_for_timeout(25)
     page.mouse.up()
     let_go, last, final, after = time.monotonic(), page.evaluate(pictures), 0.0, 0
-    while time.monotonic() - let_go < 5.0 and time.monotonic() - let_go - final < quiet_s:
+    while True:
+        elapsed = time.monotonic() - let_go
+        if elapsed >= watch_s + 5 or (elapsed >= watch_s and elapsed - final >= quiet_s):
+            break
         page.wait_for_timeout(20)
         now = page.evaluate(pictures)
         if now != last:

@@ -16,16 +16,13 @@ import os
 import shutil
 
 import pytest
-from live_lab import APP_READY, KERNEL_IDLE, drag, running_lab
+from live_lab import APP_READY, CHROMIUM_ARGS, KERNEL_IDLE, SHOWN, drag, running_lab, stop_kernels
 
 from flappy import slides
 
 pytestmark = [pytest.mark.browser, pytest.mark.slow]  # about a minute: Chromium opens every deck
 
 WIDTH, HEIGHT = slides.WIDTH, slides.HEIGHT
-CHROMIUM_ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
-                 "--disable-component-update", "--disable-sync"]
-
 # How many vertical slides each horizontal slide holds (1 when it has no sub-slides).
 STACKS = "Reveal.getHorizontalSlides().map(s => Math.max(1, s.querySelectorAll(':scope > section').length))"
 # Show every slide (h, v) in turn, wait for MathJax to settle on it, then measure it and anything cut off
@@ -153,9 +150,6 @@ DEMO_CELLS = [
                   "widgets.episode_player(flight)"),
     ("markdown", "slide", "## The end"),
 ]
-SHOWN = ("() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
-         " c.classList.contains('jp-deck-mod-visible') && c.classList.contains('jp-deck-mod-onscreen') ? [i] : [])"
-         ".join(',')")
 READOUTS = ("() => [...document.querySelectorAll('.jp-Deck .jp-deck-mod-visible .widget-readout')]"
             ".map(r => r.textContent)")
 PICTURE = "() => document.querySelector('.jp-Deck .jp-deck-mod-visible .widget-image').src"
@@ -189,14 +183,17 @@ def _open(context, url):
     return page
 
 
+# From letting go of a slider to its final picture, wall time in a worker of a busy test run (the quiet
+# figures, 0.03-0.20 s, are benchmarks/bench_live_deck.py's; the kernel's CPU is bench_widgets.py's).
+SETTLE_S = 2.0
+
+
 def test_the_live_deck_with_a_clicker(browser, lab):
     """Run All, then present as a lecturer does: a remote's keys, Play, every slider; nothing saved changes.
 
     Then the notebook reopened on a fresh kernel shows its widgets' pictures (not their text) with the
     deck off, and a second window (the notes) shows the live widgets and follows the projector.
     """
-    import json
-    import urllib.request
 
     url, path = lab
     context = browser.new_context(viewport={"width": WIDTH, "height": HEIGHT})
@@ -248,12 +245,13 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         for _ in range(3):
             page.keyboard.press("PageUp")
             page.wait_for_timeout(300)
-        assert notes.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex") == \
-            page.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex"), "the notes window follows"
+        current = page.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex")
+        notes.wait_for_function(f"jupyterapp.shell.currentWidget.content.activeCellIndex === {current}",
+                                timeout=15_000)  # the notes window follows the projector's (a timeout fails)
         for _ in range(3):
             handles = page.locator(".jp-Deck .jp-deck-mod-visible .widget-slider .noUi-handle")
             for i in range(handles.count()):
-                finals[f"{page.evaluate(SHOWN)}/{i}"] = drag(page, handles.nth(i), 60, PICTURE, quiet_s=0.6)
+                finals[f"{page.evaluate(SHOWN)}/{i}"] = drag(page, handles.nth(i), 60, PICTURE, watch_s=SETTLE_S + 0.5)
             if handles.count():  # arrows move the slider just dragged, not the slide
                 where, values = page.evaluate(SHOWN), page.evaluate(READOUTS)
                 page.keyboard.press("ArrowLeft")
@@ -265,7 +263,7 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         # (seconds, pictures) from letting go of each slider to its final picture; the time is wall
         # time on a shared machine (the kernel's CPU per picture is benchmarks/bench_widgets.py's)
         assert all(after <= 2 for _, after in finals.values()), f"a drag queued its values: {finals}"
-        assert max(final for final, _ in finals.values()) < 2.0, f"slow to settle: {finals}"
+        assert max(final for final, _ in finals.values()) < SETTLE_S, f"slow to settle: {finals}"
         errors = notes.evaluate("[...document.querySelectorAll('.jp-OutputArea-output')]"
                                 ".filter(o => o.textContent.includes('model not found')).length")
         assert errors == 0, "the notes window shows the widgets"
@@ -277,9 +275,7 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         assert '"scrolled"' not in saved
 
         # a fresh kernel (the next lecture, before Run All): the deck is off, every widget shows its picture
-        with urllib.request.urlopen(f"{url}/api/sessions") as answer:
-            for session in json.load(answer):
-                urllib.request.urlopen(urllib.request.Request(f"{url}/api/sessions/{session['id']}", method="DELETE"))
+        stop_kernels(url)
         notes.close()
         page.reload()
         page.wait_for_function(APP_READY, timeout=60_000)
