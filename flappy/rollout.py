@@ -92,8 +92,8 @@ def rollout(
     what happens after its end is ignored.
     """
     episodes = arguments.positive_int("episodes", episodes)
-    if isinstance(seed, list):  # the vector env checks each seed and their count
-        seed = [int(s) for s in seed]
+    if isinstance(seed, (list, tuple, np.ndarray)):  # each a seed (no None: every episode is seeded); the env counts them
+        seed = [arguments.seed("seed", s) for s in seed]
     else:
         seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
     env = FlappyBirdVectorEnv(episodes, difficulty, max_episode_steps=max_steps)

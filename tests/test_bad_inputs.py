@@ -209,3 +209,12 @@ def test_importing_figures_leaves_the_callers_backend():
     import flappy.figures  # noqa: F401
 
     assert matplotlib.get_backend() == before
+
+
+@pytest.mark.parametrize("seeds", [[1.9, 2], [True, 1], (1, None), np.array([1.5, 2.5])])
+def test_a_rollout_refuses_seeds_that_are_no_seeds(seeds):
+    """A list of seeds is checked seed by seed, not rounded: 1.9 is not episode 1's seed."""
+    from flappy.rollout import rollout
+
+    with pytest.raises(ValueError, match=r"seed must be an integer in \[0, 2\*\*32\)"):
+        rollout(fb.Expert("easy"), "easy", 2, seeds)
