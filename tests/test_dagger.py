@@ -149,6 +149,9 @@ def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
 def test_dagger_with_the_deterministic_relabeller_escapes_the_trap():
     run = dagger_recipe("hard", relabeler="deterministic")
     _, bc, _ = figures.runs()  # bc_recipe("hard", seed=0, record=True), trained once (tests/trained_once.py)
+    _, shared, _ = figures.escape_runs()  # what the figures and the other tests of the group take for the recipe
+    for ours, theirs in zip(run.results, shared.results, strict=True):
+        np.testing.assert_array_equal(ours.lengths, theirs.lengths)
     np.testing.assert_array_equal(run.results[0].lengths, bc.result.lengths)  # round 0 is the BC recipe
     assert run.results[0].mean <= 500
     assert run.result.mean >= 800, run

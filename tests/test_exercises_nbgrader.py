@@ -31,9 +31,9 @@ NOTEBOOKS = REPO / "notebooks"
 CHEAP = ("02_imitation_and_the_expert", "05_the_mse_loss")  # graded blank, wrong and right; the rest blank and right
 
 
-# One nbgrader command grades one assignment's submissions, each cell under EXECUTE_TIMEOUT. The longest test
-# (05: generate, autograde three submissions) takes 40 s on a quiet 2-core machine: 1800 s a command
-# leaves more than 10x for a busy one.
+# The nbgrader command lines this file runs (validate on 02's answers; the free-text test's generate, autograde
+# and validate of a four-cell notebook) each take under 15 s on a quiet 2-core machine, each cell under
+# EXECUTE_TIMEOUT: 1800 s is far past 10x a busy machine's time, and still ends a hung run.
 NBGRADER_TIMEOUT = 1800
 
 

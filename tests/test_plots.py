@@ -406,7 +406,8 @@ def test_no_widget_picture_cuts_off_its_axis_labels(hard):
         (ax,) = canvas.figure.axes
         for text in (ax.xaxis.label, ax.yaxis.label, ax.title):
             box_ = text.get_window_extent(renderer)
-            assert box_.y0 >= 0 and box_.x0 >= 0 and box_.y1 <= canvas.figure.bbox.height, (text.get_text(), box_)
+            assert box_.x0 >= 0 and box_.y0 >= 0, (text.get_text(), box_)
+            assert box_.x1 <= canvas.figure.bbox.width and box_.y1 <= canvas.figure.bbox.height, (text.get_text(), box_)
 
 
 def test_a_drag_in_a_kernel_draws_only_the_latest_value():
