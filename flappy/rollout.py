@@ -92,7 +92,7 @@ def rollout(
     what happens after its end is ignored.
     """
     episodes = arguments.positive_int("episodes", episodes)
-    if isinstance(seed, (list, tuple, np.ndarray)):  # each a seed (no None: every episode is seeded); the env counts them
+    if isinstance(seed, (list, tuple, np.ndarray)):  # each a seed, no None (every episode is seeded)
         seed = [arguments.seed("seed", s) for s in seed]
     else:
         seed = arguments.seed("seed", seed, room=episodes - 1)  # episode i is seeded seed + i
