@@ -2,6 +2,7 @@
 
     python benchmarks/bench_live_deck.py                 # all seven lectures (4.5 minutes, quiet 2-core machine)
     python benchmarks/bench_live_deck.py 03 05           # some of them
+    python benchmarks/bench_live_deck.py --notes 01      # with the speaker's notes window open too
 
 Each lecture notebook is copied to a temporary folder (the repository's file is
 never opened by JupyterLab) and served with the series' deck (tests/live_lab.py)
@@ -13,7 +14,10 @@ dragged 60 px by the mouse, timing from letting go to the last new picture
 after letting go (a widget that queued every value of a drag would show dozens);
 ``b`` twice (a remote's blank-screen key) and stray keys must not add a cell;
 finally the page reloads and the saved notebook must be byte for byte what the
-deck saved when it started, with no ``"scrolled"`` anywhere.
+deck saved when it started, with no ``"scrolled"`` anywhere. With ``--notes`` a
+second window on the same notebook (README, "Speaker notes, live") is open
+through the walk, as a lecturer's laptop screen: it must follow the projector
+and show the live widgets, and every picture is then drawn in both windows.
 
 Prints one row per lecture and exits 1 when anything of the above fails. The
 kernel's own CPU per redraw is benchmarks/bench_widgets.py's.
@@ -45,7 +49,7 @@ WIDGET_CELLS = (f"() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flat
                 f" c.matches('{ON_SCREEN}') && c.querySelector('.widget-image') ? [i] : [])")
 
 
-def present(browser, url: str, path: Path) -> dict:
+def present(browser, url: str, path: Path, notes: bool = False) -> dict:
     """One lecture, as the module docstring says; returns its row (``problems`` lists what failed)."""
     problems: list[str] = []
     widget_cells = sum(any(WIDGET in output.get("data", {}) for output in cell.get("outputs", []))
@@ -74,6 +78,12 @@ def present(browser, url: str, path: Path) -> dict:
         page.wait_for_function("document.body.dataset.jpDeckMode === 'presenting'")
         page.wait_for_function("!jupyterapp.shell.currentWidget.context.model.dirty", timeout=30_000)
         saved = path.read_bytes()
+        if notes:  # the laptop's window: the same notebook, out of the deck, following the projector
+            second = context.new_page()
+            second.goto(f"{url}/lab/workspaces/{path.stem}-notes/tree/{path.name}?reset")
+            second.wait_for_function(APP_READY, timeout=120_000)
+            second.wait_for_function("document.body.dataset.jpDeckMode !== 'presenting'", timeout=30_000)
+            page.bring_to_front()
 
         seen, dragged, played, settles, afters, unchanged = set(), set(), 0, [], [], 0
         pictured: set[int] = set()  # cells whose live widget picture was on screen
@@ -101,12 +111,25 @@ def present(browser, url: str, path: Path) -> dict:
                 if key in dragged or not handles.nth(i).is_visible():
                     continue
                 dragged.add(key)
-                final, after = drag(page, handles.nth(i), 60, PICTURES, watch_s=1.5)  # well past the 0.3 s aimed at
-                settles.append(final)
-                afters.append(after)
+                dragged_by = drag(page, handles.nth(i), 60, PICTURES, watch_s=1.5, redraw_s=10)  # past 0.3 s
+                settles.append(dragged_by.settle_s)
+                afters.append(dragged_by.after)
+                if not dragged_by.redrew:
+                    problems.append(f"dragging slider {i} left the picture as it was (cells {shown})")
             page.keyboard.press("PageDown")
             page.wait_for_timeout(300)
             unchanged = unchanged + 1 if page.evaluate(SHOWN) == shown else 0
+        if notes:
+            where = page.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex")
+            try:
+                second.wait_for_function(f"jupyterapp.shell.currentWidget.content.activeCellIndex === {where}",
+                                         timeout=15_000)
+            except Exception:  # playwright's TimeoutError
+                problems.append("the notes window did not follow the projector")
+            missing = second.evaluate("[...document.querySelectorAll('.jp-OutputArea-output')]"
+                                      ".filter(o => o.textContent.includes('model not found')).length")
+            if missing:
+                problems.append(f"the notes window shows {missing} widget(s) as 'model not found'")
         if len(pictured) < widget_cells:
             problems.append(f"{widget_cells} cells hold a widget, {len(pictured)} showed one live")
         if page.locator(".jp-mod-outputsScrolled").count():
@@ -136,6 +159,8 @@ def present(browser, url: str, path: Path) -> dict:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("lectures", nargs="*", help="two-digit numbers, such as 03 05 (default: all)")
+    parser.add_argument("--notes", action="store_true",
+                        help="open the speaker's notes window (a second window on the notebook) too")
     parser.add_argument("--chromium", default="/usr/bin/chromium", help="the browser (default: %(default)s)")
     args = parser.parse_args(argv)
     lectures = sorted((REPO / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -160,7 +185,7 @@ def main(argv=None) -> int:
             print(f"{'lecture':30} {'Run All':>8} {'views':>5} {'Play':>4} {'sliders':>7} "
                   f"{'settle median / max':>20} {'after':>5}  problems")
             for lecture in chosen:
-                row = present(browser, url, notebooks / lecture.name)
+                row = present(browser, url, notebooks / lecture.name, notes=args.notes)
                 rows.append(row)
                 print(f"{row['lecture']:30} {row['run_all_s']:7.0f}s {row['views']:5d} {row['players']:4d} "
                       f"{row['sliders']:7d} {row['settle_median_s']:9.2f} s / {row['settle_max_s']:4.2f} s "

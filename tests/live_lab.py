@@ -20,6 +20,7 @@ import urllib.request
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import NamedTuple
 
 REPO = Path(__file__).resolve().parents[1]
 LABEXTENSION = REPO / "flappy" / "labextension"
@@ -97,28 +98,44 @@ def stop_kernels(url: str) -> None:
                                        timeout=30)
 
 
+class Drag(NamedTuple):
+    """What a drag of a slider showed: seconds from letting go to the last new picture, how many new pictures
+    came after letting go, whether the picture at the end differs from the one before the drag, and how many
+    values the hand went through (distinct ``values`` seen during the moves; 0 when not asked)."""
+
+    settle_s: float
+    after: int
+    redrew: bool
+    values: int
+
+
 def drag(page, handle, dx: float, pictures: str, watch_s: float, moves: int = 30,
-         quiet_s: float = 0.5) -> tuple[float, int]:
+         quiet_s: float = 0.5, redraw_s: float = 60.0, values: str | None = None) -> Drag:
     """Drag a slider's ``handle`` by ``dx`` px as a hand does (``moves`` mouse moves 25 ms apart), then watch
-    the JavaScript ``pictures`` (a function returning what is drawn) for at least ``watch_s`` and until nothing
-    new came for ``quiet_s`` (at most ``watch_s + 5`` s): (seconds from letting go to the last new picture, how
-    many pictures came after letting go). A widget that queued every value of the drag would show dozens after
-    letting go; one slower than ``watch_s`` would go unseen, so ``watch_s`` must exceed the bound checked."""
+    the JavaScript ``pictures`` (a function returning what is drawn) for at least ``watch_s``, until nothing
+    new came for ``quiet_s`` and the picture differs from the one before the drag (at most ``watch_s +
+    redraw_s`` s, so a slow machine is waited for, not failed). A widget that queued every value of the drag
+    would show about one picture per value after letting go; ``values`` (JavaScript returning the slider's
+    readouts) counts those values. The seconds are wall time, for a benchmark to report, not to test."""
     box = handle.bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    before = page.evaluate(pictures)
     page.mouse.move(x, y)
     page.mouse.down()
+    seen = set()
     for i in range(1, moves + 1):
         page.mouse.move(x + dx * i / moves, y)
         page.wait_for_timeout(25)
+        if values:
+            seen.add(str(page.evaluate(values)))
     page.mouse.up()
     let_go, last, final, after = time.monotonic(), page.evaluate(pictures), 0.0, 0
     while True:
         elapsed = time.monotonic() - let_go
-        if elapsed >= watch_s + 5 or (elapsed >= watch_s and elapsed - final >= quiet_s):
+        if elapsed >= watch_s + redraw_s or (elapsed >= watch_s and elapsed - final >= quiet_s and last != before):
             break
         page.wait_for_timeout(20)
         now = page.evaluate(pictures)
         if now != last:
             last, final, after = now, time.monotonic() - let_go, after + 1
-    return round(final, 2), after
+    return Drag(round(final, 2), after, last != before, len(seen))

@@ -12,6 +12,7 @@ on a laptop, and fails in CI (``CI`` set), where ``.ci/run`` installs Chromium.
 Run it alone with ``pytest tests/test_slides_browser.py`` or ``pytest -m browser``.
 """
 
+import json
 import os
 import shutil
 
@@ -183,9 +184,24 @@ def _open(context, url):
     return page
 
 
-# From letting go of a slider to its final picture, wall time in a worker of a busy test run (the quiet
-# figures, 0.03-0.20 s, are benchmarks/bench_live_deck.py's; the kernel's CPU is bench_widgets.py's).
-SETTLE_S = 2.0
+# How long a step of the deck is waited for before the test fails: in the browser a key press takes effect
+# in milliseconds and a slider's picture in 0.03-0.4 s on a quiet machine (benchmarks/bench_live_deck.py);
+# CI's busy workers have shown 2 s. Time is never what is tested here: the benchmarks measure it.
+STEP_MS = 30_000
+# Pictures after letting go of a slider, at most: the draw in flight when the last value arrived, one already
+# sent but not yet shown on a loaded machine, and the latest. A widget that queued every value of the drag
+# would show one per value, and every drag here goes through more values than this (checked).
+AFTER_MAX = 3
+
+
+def _until(page, condition: str, failure: str, timeout_ms: int = STEP_MS) -> None:
+    """Wait until the JavaScript ``condition`` holds; fail with ``failure`` if it does not within the timeout."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function(condition, timeout=timeout_ms)
+    except PlaywrightTimeout:
+        pytest.fail(f"{failure} (not within {timeout_ms / 1000:.0f} s)")
 
 
 def test_the_live_deck_with_a_clicker(browser, lab):
@@ -218,9 +234,8 @@ def test_the_live_deck_with_a_clicker(browser, lab):
         for key in ["PageDown", "ArrowRight", "PageDown", "PageDown", "PageUp", "PageDown"]:
             before = page.evaluate(SHOWN)
             page.keyboard.press(key)
-            page.wait_for_timeout(300)
+            _until(page, f"({SHOWN})() !== {before!r}", f"{key} changed nothing on screen: {slides} then {before}")
             slides.append(page.evaluate(SHOWN))
-            assert slides[-1] != before, f"{key} changed nothing on screen: {slides}"
         page.keyboard.press("b")
         assert page.evaluate(blank), "B (a remote's blank-screen key) blacks the screen out"
         page.keyboard.press("b")
@@ -236,34 +251,37 @@ def test_the_live_deck_with_a_clicker(browser, lab):
                   ".parentElement.querySelector('.widget-readout').textContent"
         step = int(page.evaluate(readout))
         page.locator(".jp-Deck .jp-deck-mod-visible .widget-play button").first.click()
-        page.wait_for_timeout(800)
-        assert int(page.evaluate(readout)) > step, "Play did not play"
+        _until(page, f"Number(({readout})()) > {step}", f"Play did not play: the frame stayed at {step}")
         assert page.evaluate("document.querySelectorAll('.jp-mod-outputsScrolled').length") == 0
 
         # back through every widget slide, dragging each slider
         finals = {}
         for _ in range(3):
+            before = page.evaluate(SHOWN)
             page.keyboard.press("PageUp")
-            page.wait_for_timeout(300)
+            _until(page, f"({SHOWN})() !== {before!r}", f"PageUp changed nothing on screen ({before})")
         current = page.evaluate("jupyterapp.shell.currentWidget.content.activeCellIndex")
         notes.wait_for_function(f"jupyterapp.shell.currentWidget.content.activeCellIndex === {current}",
                                 timeout=15_000)  # the notes window follows the projector's (a timeout fails)
         for _ in range(3):
             handles = page.locator(".jp-Deck .jp-deck-mod-visible .widget-slider .noUi-handle")
             for i in range(handles.count()):
-                finals[f"{page.evaluate(SHOWN)}/{i}"] = drag(page, handles.nth(i), 60, PICTURE, watch_s=SETTLE_S + 0.5)
+                finals[f"{page.evaluate(SHOWN)}/{i}"] = drag(page, handles.nth(i), 60, PICTURE, watch_s=1.0,
+                                                             values=READOUTS)
             if handles.count():  # arrows move the slider just dragged, not the slide
                 where, values = page.evaluate(SHOWN), page.evaluate(READOUTS)
                 page.keyboard.press("ArrowLeft")
-                page.wait_for_timeout(300)
-                assert page.evaluate(SHOWN) == where and page.evaluate(READOUTS) != values
+                as_js = json.dumps(values, separators=(",", ":"), ensure_ascii=False)  # as JSON.stringify writes it
+                _until(page, f"JSON.stringify(({READOUTS})()) !== {json.dumps(as_js)}",
+                       f"ArrowLeft after a drag did not move the slider (readouts {values})")
+                assert page.evaluate(SHOWN) == where, "ArrowLeft after a drag changed the slide"
+            before = page.evaluate(SHOWN)
             page.keyboard.press("PageDown")
-            page.wait_for_timeout(300)
+            _until(page, f"({SHOWN})() !== {before!r}", f"PageDown changed nothing on screen ({before})")
         assert len(finals) == 7, finals
-        # (seconds, pictures) from letting go of each slider to its final picture; the time is wall
-        # time on a shared machine (the kernel's CPU per picture is benchmarks/bench_widgets.py's)
-        assert all(after <= 2 for _, after in finals.values()), f"a drag queued its values: {finals}"
-        assert max(final for final, _ in finals.values()) < SETTLE_S, f"slow to settle: {finals}"
+        assert all(d.redrew for d in finals.values()), f"a drag left the picture as it was: {finals}"
+        assert all(d.values > AFTER_MAX for d in finals.values()), f"a drag too short to tell a queue: {finals}"
+        assert all(d.after <= AFTER_MAX for d in finals.values()), f"a drag queued its values: {finals}"
         errors = notes.evaluate("[...document.querySelectorAll('.jp-OutputArea-output')]"
                                 ".filter(o => o.textContent.includes('model not found')).length")
         assert errors == 0, "the notes window shows the widgets"
