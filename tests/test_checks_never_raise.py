@@ -223,7 +223,8 @@ def test_code_that_never_returns_is_stopped_after_the_time_limit(monkeypatch):
 
     started = time.perf_counter()
     stopped = checks.check_mse_minimiser(forever)
-    assert time.perf_counter() - started < 5
+    # it returned at all (the loop never does); the bound is 60x the limit so that a busy machine cannot fail it
+    assert time.perf_counter() - started < 30
     assert stopped.status == "incorrect" and "was stopped after 0.5 s" in stopped.message, stopped
     assert "`best_constant(targets)`" in stopped.message and "loop" in stopped.message
     assert checks.check_mse_minimiser(lambda targets: float(np.mean(targets))).correct, "the alarm is gone"
@@ -244,6 +245,7 @@ def test_off_the_main_thread_a_check_waits_at_most_the_time_limit(monkeypatch):
     worker = threading.Thread(target=lambda: got.extend([checks.check_mse_minimiser(slow),
                                                          checks.check_mse_minimiser(np.mean)]))
     worker.start()
-    worker.join(10)
+    worker.join(60)  # not to hang the suite: the verdicts come after about 0.5 s, "still running" says how
+    assert not worker.is_alive() and len(got) == 2, f"the checks did not return: {got}"
     assert got[0].status == "incorrect" and "still running" in got[0].message, got[0]
     assert got[1].correct
