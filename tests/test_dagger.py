@@ -147,18 +147,14 @@ def test_command_line_prints_json_with_the_rounds(tmp_path, capsys):
 @pytest.mark.slow
 @in_the_group
 def test_dagger_with_the_deterministic_relabeller_escapes_the_trap():
+    run = dagger_recipe("hard", relabeler="deterministic")
     _, bc, _ = figures.runs()  # bc_recipe("hard", seed=0, record=True), trained once (tests/trained_once.py)
-    _, shared, _ = figures.escape_runs()  # the recipe's rounds, from the figures' BC: what the lesson shows
-    assert len(shared.results) == DAGGER_ROUNDS + 1
-    assert shared.results[0].mean <= 500
-    assert shared.result.mean >= 800, shared
-    # The recipe itself, its first relabelling round: the same lengths as the shared run's (later rounds run the
-    # same code on the same state, so two rounds hold the claim that escape_runs is dagger_recipe; all four
-    # cost 38 s of a test run)
-    run = dagger_recipe("hard", relabeler="deterministic", rounds=1)
-    for ours, theirs in zip(run.results, shared.results[:2], strict=True):
+    _, shared, _ = figures.escape_runs()  # what the figures and the other tests of the group take for the recipe
+    for ours, theirs in zip(run.results, shared.results, strict=True):
         np.testing.assert_array_equal(ours.lengths, theirs.lengths)
     np.testing.assert_array_equal(run.results[0].lengths, bc.result.lengths)  # round 0 is the BC recipe
+    assert run.results[0].mean <= 500
+    assert run.result.mean >= 800, run
 
 
 @pytest.mark.slow

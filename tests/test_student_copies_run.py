@@ -2,13 +2,6 @@
 
 Each unattempted exercise falls back to the reference with a one-line banner,
 so a student who opens a copy and presses Run All sees the whole lesson.
-
-The copies run at grading size, as nbgrader runs a submission (``NBGRADER_EXECUTION``
-set: ``flappy.grading``'s caps on episodes, epochs and rounds): the same cells and the
-same code, smaller. What is tested is that nothing in a copy breaks without the
-student's answers; the lecture-size run of every cell the copies keep is nbval's, on the
-lecture notebooks, whose answers are the references the copies fall back to. At full
-size 07 alone took 67 s of a 2-core test run; at grading size, 15 s.
 """
 
 import os
@@ -18,7 +11,7 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
-CELL_TIMEOUT = 900  # seconds a cell; the longest took 90 s at full size on a busy machine, a few at grading size
+CELL_TIMEOUT = 900  # seconds a cell; the longest (a training cell of the last notebook) took 90 s on a busy machine
 COPIES = sorted((Path(__file__).resolve().parents[1] / "notebooks" / "exercises").glob("[0-9][0-9]_*.ipynb"))
 
 
@@ -26,7 +19,6 @@ COPIES = sorted((Path(__file__).resolve().parents[1] / "notebooks" / "exercises"
 @pytest.mark.parametrize("path", COPIES, ids=lambda p: p.name)
 def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
     monkeypatch.setenv("TQDM_DISABLE", "1")
-    monkeypatch.setenv("NBGRADER_EXECUTION", "autograde")  # the kernel inherits it: grading size
     nb = nbformat.read(path, as_version=4)
     client = NotebookClient(nb, timeout=CELL_TIMEOUT, startup_timeout=120, kernel_name="python3",
                             resources={"metadata": {"path": str(path.parent)}})
@@ -35,8 +27,6 @@ def test_run_all_on_an_untouched_student_copy_completes(path, monkeypatch):
                if o.get("output_type") == "stream"]
     if any("yours_or_reference" in c.source for c in nb.cells):
         assert any("Using the reference" in text for text in banners), "an unattempted exercise names its fallback"
-    if any(size in c.source for c in nb.cells for size in ("epochs=", "episodes=")):
-        assert any("grading size:" in text for text in banners), "the copy ran at grading size"
 
 
 def test_there_is_a_student_copy_of_every_lecture_notebook():
