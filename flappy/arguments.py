@@ -31,6 +31,13 @@ def positive_int(name: str, value: object, *, or_none: bool = False) -> int:
     return int(value)
 
 
+def count(name: str, value: object) -> int:
+    """``value`` as an int if it is a whole number >= 0 (a bool is not), else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, Integral) or value < 0:
+        raise ValueError(f"{name} must be a whole number >= 0, got {value!r}")
+    return int(value)
+
+
 def seed(name: str, value: object, room: int = 0, *, or_none: bool = False) -> int:
     """``value`` as an int if it is a whole number in [0, 2**32 - room), else a ValueError naming ``name``.
 

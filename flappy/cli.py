@@ -12,13 +12,15 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from flappy import __version__, arguments, files
+from flappy import __version__, arguments, classroom, files
 from flappy.dagger import DAGGER_EPOCHS, DAGGER_ROLLOUT_EPISODES, DAGGER_ROUNDS, RELABELERS
+from flappy.data import Demos
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult
 from flappy.flow import SAMPLE_STEPS
@@ -99,6 +101,9 @@ def build_parser() -> argparse.ArgumentParser:
     words = "behavior cloning with MSE regression"
     bc = sub.add_parser("bc", help=words, description=words)
     add_common(bc, DEMO_EPISODES, DEFAULT_EPOCHS)
+    bc.add_argument("--demos", type=arguments.path_type, metavar="DIR",
+                    help="learn from the flights in DIR (every *.flight file, saved by fb.widgets.fly or "
+                    "fb.flights.save) instead of the expert's demos; --episodes is then unused")
     words = "a flow-matching policy: samples one gap instead of averaging both"
     flow = sub.add_parser("flow", help=words, description=words)
     add_common(flow, FLOW_DEMO_EPISODES, FLOW_EPOCHS)
@@ -145,6 +150,9 @@ def settings(args: argparse.Namespace, label: str) -> dict:
     made |= {name: getattr(args, name) for name in NAMED_OPTIONS if hasattr(args, name)}
     if args.method == "dagger":
         made["relabeler"] = args.relabeler
+    if getattr(args, "demos", None) is not None:
+        del made["episodes"]  # the flights are the data
+        made["demos"] = str(args.demos)
     made |= {"eval_protocol": f"{args.eval_episodes} episodes seeded {args.eval_seed}, {args.eval_seed} + 1, ...",
              "std_over_seeds_ddof": STD_DDOF, "flappy_version": __version__}
     return made
@@ -164,6 +172,8 @@ def result_stem(parser: argparse.ArgumentParser, args: argparse.Namespace, label
     else:
         spelled = "seeds" + ",".join(map(str, seeds))
     stem = f"{label}_{args.env}_{spelled}"
+    if getattr(args, "demos", None) is not None:  # which class: the folder's name, in characters safe in a file name
+        stem += "_demos-" + re.sub(r"[^A-Za-z0-9_.-]+", "-", args.demos.resolve().name)[:60]
     for name, spelling in NAMED_OPTIONS.items():
         if hasattr(args, name) and getattr(args, name) != getattr(defaults, name):
             stem += f"_{spelling}{getattr(args, name)}"
@@ -192,12 +202,13 @@ def format_seeds(label: str, args: argparse.Namespace, rows: list[dict], over: t
     return "\n".join(lines)
 
 
-def train_one(args: argparse.Namespace, seed_: int) -> tuple[EvalResult, dict]:
-    """Train and evaluate the method once with training seed ``seed_``: its result and extra fields."""
+def train_one(args: argparse.Namespace, seed_: int, flown: Demos | None = None) -> tuple[EvalResult, dict]:
+    """Train and evaluate the method once with training seed ``seed_`` (on ``flown``, a class's flights, if given):
+    its result and extra fields."""
     common = {"demo_episodes": args.episodes, "epochs": args.epochs, "seed": seed_,
               "eval_episodes": args.eval_episodes, "eval_seed": args.eval_seed, "progress": True}
     if args.method == "bc":
-        return bc_recipe(args.env, **common).result, {}
+        return bc_recipe(args.env, demos=flown, **common).result, {}
     if args.method == "flow":
         return flow_recipe(args.env, steps=args.steps, **common).result, {}
     run = dagger_recipe(args.env, relabeler=args.relabeler, rounds=args.rounds,
@@ -206,7 +217,30 @@ def train_one(args: argparse.Namespace, seed_: int) -> tuple[EvalResult, dict]:
 
 
 def label_of(args: argparse.Namespace) -> str:
+    if getattr(args, "demos", None) is not None:
+        return "bc-flights"
     return f"dagger-{args.relabeler}" if args.method == "dagger" else args.method
+
+
+def load_flights(parser: argparse.ArgumentParser, args: argparse.Namespace, argv: list[str]
+                 ) -> tuple[Demos | None, dict]:
+    """The class's flights of ``--demos DIR`` as demos, and what the JSON says of them; refused in one line."""
+    if getattr(args, "demos", None) is None:
+        return None, {}
+    if any(word == "--episodes" or word.startswith("--episodes=") for word in argv):
+        parser.error("--episodes counts the expert's demo episodes; with --demos the flights in the folder are "
+                     "the data: leave --episodes out")
+    try:
+        flown = classroom.load_folder(args.demos, difficulty=args.env)
+    except classroom.FlightError as error:
+        parser.error(f"--demos: {error}")
+    print(flown.summary(), file=sys.stderr)
+    data = {"folder": str(args.demos), "flights": len(flown.flights),
+            "pilots": sorted({f.pilot for f in flown.flights}),
+            "ends": {end: sum(f.end == end for f in flown.flights) for end in sorted({f.end for f in flown.flights})},
+            "skipped_shorter_than_a_chunk": [f.path.name for f in flown.skipped],
+            "gaps_taken": flown.gap_counts()}
+    return classroom.to_demos(flown), data
 
 
 def check_seeds(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
@@ -224,6 +258,7 @@ def run(argv: list[str] | None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     check_seeds(parser, args)
+    flown, data = load_flights(parser, args, sys.argv[1:] if argv is None else argv)
     label, seeds = label_of(args), seeds_of(args)
     stem = args.results_dir / result_stem(parser, args, label)
     try:
@@ -234,11 +269,13 @@ def run(argv: list[str] | None) -> int:
     for n, seed_ in enumerate(seeds, start=1):
         if len(seeds) > 1:
             print(f"{label} on {args.env}: training seed {seed_} ({n} of {len(seeds)})", file=sys.stderr)
-        result, extra = train_one(args, seed_)
+        result, extra = train_one(args, seed_, flown)
         rows.append(seed_row(seed_, result, extra))
     means = np.array([row["mean"] for row in rows])
     over = (float(means.mean()), float(means.std(ddof=STD_DDOF)))
     summary = {**settings(args, label), "per_seed": rows, "mean_over_seeds": over[0], "std_over_seeds": over[1]}
+    if data:
+        summary["data"] = data
     if len(seeds) == 1:
         table = format_table(label, result)
         if "round_means" in extra:

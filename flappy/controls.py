@@ -18,6 +18,7 @@ retrains the cheapest control on seed 0 and fails if the file disagrees.
 | ``flow_data`` | flow matching on 10 or 50 demo episodes | 07 |
 | ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
 | ``methods`` | every method's recipe on both modes (the README's results table) | 07 |
+| ``classes`` | BC on scripted classes' flights: agreed on one gap, split between them, each with bad flights | 06 |
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import argparse
 import functools
 import json
 import sys
+import tempfile
 import textwrap
 import time
 from collections.abc import Callable
@@ -33,7 +35,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flappy import crashes, files
+from flappy import classroom, crashes, files
 from flappy.chunking import ACTION_CHUNK
 from flappy.dagger import dagger
 from flappy.data import demos_from_episodes, run_expert
@@ -154,6 +156,19 @@ def methods_control(seed: int) -> dict:
     return rows
 
 
+@functools.cache
+def _example_classes() -> dict[str, Path]:
+    return classroom.example_classes(Path(tempfile.mkdtemp(prefix="flappy-classes-")))
+
+
+def classes_control(seed: int) -> dict:
+    rows = {}
+    for label, folder in _example_classes().items():
+        run = bc_recipe("hard", demos=classroom.to_demos(classroom.load_folder(folder)), seed=seed, eval_episodes=None)
+        rows[f"hard, BC on a class: {label}"] = scored(run.policy, "hard")
+    return rows
+
+
 CONTROLS: dict[str, Callable[[int], dict]] = {
     "execute": execute_control,
     "chunk": chunk_control,
@@ -162,6 +177,7 @@ CONTROLS: dict[str, Callable[[int], dict]] = {
     "flow_data": flow_data_control,
     "dagger": dagger_control,
     "methods": methods_control,
+    "classes": classes_control,
 }
 
 

@@ -136,14 +136,22 @@ class Expert:
 
 
 class DeterministicExpert(Expert):
-    """The same expert, but it always commits to the upper gap (``gap1_y``).
+    """The same expert, but it always commits to one gap: the upper (``gap1_y``) unless told ``side="lower"``.
 
     Its demonstrations are unimodal even in hard mode: one state, one action.
-    Used as the relabeller of DAgger.
+    The upper one is the relabeller of DAgger (notebook 07); notebook 06's
+    scripted class has pilots of both sides.
     """
 
-    def __init__(self, difficulty: str = "easy"):
+    def __init__(self, difficulty: str = "easy", side: str = "upper"):
+        if side not in ("upper", "lower"):
+            raise ValueError(f"side must be 'upper' or 'lower', got {side!r}")
         super().__init__(difficulty, seed=0)
+        self.side = side
 
     def _choose(self, count: int) -> np.ndarray:
-        return np.full(count, UPPER)
+        return np.full(count, UPPER if self.side == "upper" else LOWER)
+
+    def __repr__(self) -> str:
+        side = "" if self.side == "upper" else f", side={self.side!r}"
+        return f"{type(self).__name__}({self.difficulty!r}{side})"

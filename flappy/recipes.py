@@ -84,6 +84,7 @@ def bc_recipe(
     make_policy: Callable[[], nn.Module] = BCPolicy,
     loss_fn: LossFn = mse_loss,
     window: Callable | None = None,
+    demos: Demos | None = None,
 ) -> Run:
     """Behavior cloning with MSE: collect demos, train ``BCPolicy``, evaluate.
 
@@ -97,9 +98,14 @@ def bc_recipe(
         make_policy, loss_fn, window: the policy class, the loss and the windowing
             function (:func:`flappy.data.window_chunks` by default); the notebooks
             pass the student's own when their checks say correct.
+        demos: learn from these instead of collecting the expert's (a class's flights,
+            :func:`flappy.flights.to_demos`); ``demo_episodes`` and ``window`` are then unused.
     """
     _check(difficulty, demo_episodes, epochs, seed, eval_episodes, eval_seed, make_policy)
-    demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed, window=window)
+    if demos is None:
+        demos = collect_demos(difficulty, episodes=demo_episodes, seed=seed, window=window)
+    elif not isinstance(demos, Demos) or demos.difficulty != difficulty:
+        raise ValueError(f"demos must be a Demos of {difficulty!r} pairs, got {demos!r}")
     policy = make_policy()
     history = train(policy, loss_fn, demos, epochs=epochs, seed=seed, progress=progress)
     return _evaluated(Run(policy, demos, history, None), difficulty, eval_episodes, eval_seed, record)
