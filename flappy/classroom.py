@@ -10,6 +10,7 @@ flies stand-in pilots, for tests and for a notebook run without a class.
 
 from __future__ import annotations
 
+import json
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,7 +24,7 @@ from flappy.data import Demos, demos_from_episodes, run_expert
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EvalResult
 from flappy.expert import DeterministicExpert, Expert
-from flappy.flights import SUFFIX, Flight, FlightError, load, replay, save
+from flappy.flights import SUFFIX, Flight, FlightError, digest, load, replay, save
 from flappy.losses import mse_loss
 from flappy.policies import BCPolicy
 from flappy.recipes import bc_recipe
@@ -147,6 +148,19 @@ def pilots(upper: int, lower: int, difficulty: str = "hard") -> dict[str, Expert
             **{f"low{i}": DeterministicExpert(difficulty, side="lower") for i in range(lower)}}
 
 
+def _holds(path: Path, pilot: str, seed: int) -> bool:
+    """Whether ``path`` is already this scripted pilot's flight of this seed, whole (read as text: no replay).
+
+    Another file of that name is not: :func:`flappy.flights.save` then refuses to replace it.
+    """
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+        return (record.get("pilot"), record.get("seed")) == (pilot, seed) and record.get("digest") == digest(
+            [float(x) for x in record.get("targets")])
+    except (OSError, ValueError, TypeError, AttributeError):
+        return False
+
+
 def scripted_class(folder: Path | str, pilots: dict[str, Expert], difficulty: str = "hard",
                    flights_each: int = 1, seed: int = 0) -> Path:
     """Fly a scripted class and save its flights into ``folder``: stand-ins for students (notebook 06, the tests).
@@ -174,11 +188,11 @@ def scripted_class(folder: Path | str, pilots: dict[str, Expert], difficulty: st
         expert.reseed()
         for i in range(flights_each):
             episode_seed = seed + j * flights_each + i
+            path = folder / f"{name}-{difficulty}-seed{episode_seed}{SUFFIX}"
+            if _holds(path, name, episode_seed):
+                continue
             (episode,) = run_expert(expert, 1, episode_seed)
             targets = np.round(episode.actions.astype(np.float64), 4)  # the widget's resolution
-            path = folder / f"{name}-{difficulty}-seed{episode_seed}{SUFFIX}"
-            if path.exists() and np.array_equal(load(path).targets, targets):
-                continue
             save(path, difficulty=difficulty, seed=episode_seed, targets=targets, pilot=name)
     return folder
 
@@ -195,7 +209,7 @@ def hovering_flights(folder: Path | str, levels: tuple[float, ...] = (0.3, 0.5, 
         level = float(arguments.actions("level", level))
         episode = replay(difficulty, seed + k, np.full(MAX_STEPS, level), stop_at_crash=True)
         path = folder / f"hover{k}-{difficulty}-seed{seed + k}{SUFFIX}"
-        if not (path.exists() and np.array_equal(load(path).targets, np.full(episode.length, level))):
+        if not _holds(path, f"hover{k}", seed + k):
             save(path, difficulty=difficulty, seed=seed + k, targets=np.full(episode.length, level), pilot=f"hover{k}")
     return folder
 
@@ -206,10 +220,18 @@ EXAMPLE_CLASSES = {"agreed": (10, 0, False), "split": (5, 5, False),
                    "agreed + 3 bad flights": (10, 0, True), "split + 3 bad flights": (5, 5, True)}
 
 
-def example_classes(root: Path | str) -> dict[str, Path]:
-    """Fly the scripted classes of :data:`EXAMPLE_CLASSES` into folders under ``root``: ``{label: folder}``."""
+def example_classes(root: Path | str, labels: tuple[str, ...] = tuple(EXAMPLE_CLASSES)) -> dict[str, Path]:
+    """Fly the scripted classes of :data:`EXAMPLE_CLASSES` named in ``labels`` into folders under ``root``.
+
+    Returns:
+        ``{label: folder}``.
+    """
+    unknown = [label for label in labels if label not in EXAMPLE_CLASSES]
+    if unknown:
+        raise ValueError(f"no example class {unknown[0]!r}; choose from {', '.join(map(repr, EXAMPLE_CLASSES))}")
     root, made = Path(root), {}
-    for label, (upper, lower, bad) in EXAMPLE_CLASSES.items():
+    for label in labels:
+        upper, lower, bad = EXAMPLE_CLASSES[label]
         folder = root / label.replace(" + 3 bad flights", "-and-bad")
         scripted_class(folder, pilots(upper, lower))
         if bad:

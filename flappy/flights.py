@@ -161,6 +161,21 @@ def digest(targets: list[float]) -> str:
     return hashlib.sha256(json.dumps(targets).encode()).hexdigest()[:16]
 
 
+def choices(episode: Episode) -> np.ndarray:
+    """``(T,)`` int8: at each step, the opening the pilot went on to fly through at the pipe ahead.
+
+    ``0`` upper, ``1`` lower, ``-1`` where the pipe ahead has one opening or was not
+    passed: the expert's ``commitment`` read off the flight, so that the plots of the
+    expert's branches (notebook 06) split a class's flights the same way.
+    """
+    taken = gaps_taken(episode)
+    ahead = ph.next_pipe_index(np.arange(episode.length))  # (T,) the pipe ahead at each step
+    sides = np.full(episode.length, -1, dtype=np.int8)
+    for k, side in taken.items():
+        sides[ahead == k] = 0 if side == "upper" else 1
+    return sides
+
+
 def flight_path(path: Path | str) -> Path:
     """``path`` with the ``.flight`` suffix added when it has another or none."""
     path = Path(path)
@@ -255,4 +270,5 @@ def load(path: Path | str) -> Flight:
     if (record.get("length"), record.get("end")) != (episode.length, end):
         raise FlightError(f"{path}: the file says {record.get('length')} steps ending {record.get('end')!r}, but its "
                           f"targets replay to {episode.length} steps ending {end!r} (edited?)")
+    episode.commitment = choices(episode)
     return Flight(difficulty, seed, pilot, targets, episode, path)

@@ -153,7 +153,7 @@ def test_a_scripted_class_is_written_once_and_replaces_nobody(tmp_path):
     stamp = path.stat().st_mtime_ns
     classroom.scripted_class(tmp_path, classroom.pilots(1, 0))
     assert path.stat().st_mtime_ns == stamp
-    flights.save(path, difficulty="hard", seed=0, targets=flown("hard", 0), overwrite=True)  # somebody's flight
+    flights.save(path, difficulty="hard", seed=0, targets=flown("hard", 0), pilot="ada", overwrite=True)  # Ada's
     before = path.read_bytes()
     with pytest.raises(FileExistsError, match="a flight is saved there already"):
         classroom.scripted_class(tmp_path, classroom.pilots(1, 0))

@@ -90,7 +90,7 @@ def _hero_title(crashed: list[dict], passages: list[dict]) -> str:
 
 
 def plot_bc_hits_the_wall(
-    expert_episodes: list[Episode], bc_episodes: list[Episode], ax: Axes | None = None
+    expert_episodes: list[Episode], bc_episodes: list[Episode], ax: Axes | None = None, who: str = "expert"
 ) -> Axes:
     """The hero figure: the expert's two branches, and every BC passage of a double pipe, cleared or crashed.
 
@@ -106,6 +106,7 @@ def plot_bc_hits_the_wall(
     Args:
         expert_episodes: hard-mode expert episodes (the demos BC learned from).
         bc_episodes: hard-mode episodes from ``evaluate(policy, "hard", record=True)`` (with their chunks).
+        who: whose demonstrations they are, for the legend (``"your class"`` for a class's flights).
     """
     passages = double_gap_passages(bc_episodes)
     crashed = [p for p in passages if p["crashed"]]
@@ -116,7 +117,7 @@ def plot_bc_hits_the_wall(
     ax.set_aspect("auto")  # the stage fills the canvas; heights and x are both px, read off the axes
     name_the_stage(ax)
     ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
-    demos = draw_expert_branches(ax, expert_episodes, "expert: {} gap ({})", alpha=0.5)
+    demos = draw_expert_branches(ax, expert_episodes, who + ": {} gap ({})", alpha=0.5)
     if cleared:
         ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=2,
                 alpha=0.3, zorder=3, label=f"BC: flew through ({len(cleared)})")
@@ -128,7 +129,8 @@ def plot_bc_hits_the_wall(
     labelled = [p for p in demos if p["target"] is not None]
     if labelled:
         grid, mean = mean_branch([p["x"] for p in labelled], [p["target"] for p in labelled])
-        ax.plot(grid, mean, ":", color="black", lw=3.5, zorder=5, label="data: the expert's mean target")
+        ax.plot(grid, mean, ":", color="black", lw=3.5, zorder=5, label=f"data: {who}'s mean target".replace(
+            "expert's", "the expert's"))
     aimed = [p for p in crashed if p["target"] is not None]
     if aimed:
         grid, mean = mean_branch([p["x"] for p in aimed], [p["target"] for p in aimed])
