@@ -26,7 +26,8 @@ def test_every_exercise_is_followed_by_its_check(path):
     for i, cell in enumerate(code):
         if "### BEGIN SOLUTION" in cell.source:
             following = code[i + 1].source if i + 1 < len(code) else ""
-            assert "fb.checks.check_" in following or "fb.checks.reflection(" in following, (
+            shows = ("fb.checks.check_", "fb.checks.reflection(", "fb.experiment.reflect(")  # a check, or a reflection
+            assert any(call in following for call in shows), (
                 f"{path.name}: the exercise cell starting {cell.source.splitlines()[0]!r} has no check cell after it"
             )
 
