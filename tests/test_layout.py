@@ -66,6 +66,10 @@ def test_no_module_imports_itself_back_through_a_circle():
     ("flappy.evaluate", {"flappy.flow", "flappy.train"}),
     ("flappy.train", {"flappy.evaluate", "flappy.flow"}),
     ("flappy.plots.losses", {"flappy.train"}),
+    # a flight file is read by the env alone; pooling flights into demos and training on them is the classroom's
+    ("flappy.flights", {m for m in GRAPH if m.startswith(("flappy.plots.", "flappy.widgets", "flappy.fly"))
+                        and m != "flappy.plots.screen"} | {"flappy.train", "flappy.recipes", "flappy.classroom"}),
+    ("flappy.classroom", {"flappy.widgets", "flappy.fly", "flappy.cli", "flappy.controls"}),
 ])
 def test_lower_layers_know_nothing_of_the_ones_above(module, forbidden):
     assert not GRAPH[module] & forbidden
