@@ -12,6 +12,7 @@ dependencies:
   - numpy>=1.24
   - matplotlib>=3.7
   - ipywidgets>=8.0
+  - anywidget>=0.9  # fb.widgets.fly
   - tqdm
   - jupyter
   - jupyterlab>=4.0

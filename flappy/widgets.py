@@ -18,6 +18,7 @@ Sliders never move each other, except where the widget says so.
 | :func:`chunking_widget` | ``plot_receding_horizon(simulate_chunking(policy))`` |
 | :func:`bimodal_mse_widget` | ``plot_mse_vs_l1()`` |
 | :func:`episode_player` | ``plot_frame(episode)`` |
+| :func:`fly` (the student flies; :mod:`flappy.fly`) | ``FlappyBirdEnv(render_mode="rgb_array").render()`` at reset |
 """
 
 from __future__ import annotations
@@ -276,3 +277,13 @@ def episode_player(episode: Episode, step: int | None = None, stride: int = 2, i
 
     slider.observe(show, names="value")
     return Demo([image, W.HBox([play, slider]), caption], image.value)
+
+
+def fly(difficulty: str = "hard", seed: int = 0, folder: str | None = None, name: str = "pilot") -> W.VBox:
+    """Fly the bird yourself with the pointer, live; with a ``folder``, each finished flight is saved there.
+
+    Introduced in notebook 06. The widget, its arguments and ``box.game`` are :func:`flappy.fly.fly`'s.
+    """
+    from flappy.fly import fly as fly_widget  # anywidget loads only when a notebook flies
+
+    return fly_widget(difficulty, seed, folder, name)

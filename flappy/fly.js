@@ -1,0 +1,188 @@
+// Fly it yourself: the front end of flappy/fly.py, an anywidget module (https://anywidget.dev).
+//
+// One physics: this runs the clock and draws; the kernel's FlappyBirdEnv steps the flight.
+// Every tick it sends the pilot's target if no step is in flight (a late reply skips ticks,
+// it never queues them); each reply is a scene: the bird's y, the pipes on screen, step, score.
+// The geometry and colours come from Python (model "constants"), never retyped here.
+
+function render({ model, el }) {
+  const C = model.get("constants");
+  const view = Math.random().toString(36).slice(2);  // which view runs the clock: the one that started
+  const ratio = window.devicePixelRatio || 1;
+  const root = document.createElement("div");
+  const canvas = document.createElement("canvas");
+  canvas.width = C.width * ratio;
+  canvas.height = C.height * ratio;
+  canvas.tabIndex = 0;  // a click gives it the keyboard: Up/Down, W/S and Space
+  canvas.className = "flappy-fly-canvas";
+  // the game's own size, shrinking to fit a narrow cell, never stretching
+  canvas.style.cssText = `display:block;width:${C.width}px;max-width:100%;height:auto;cursor:crosshair;` +
+    "touch-action:none;outline:3px solid transparent;outline-offset:-3px";
+  const bar = document.createElement("div");
+  bar.style.cssText = "display:flex;align-items:center;gap:12px;margin:6px 0;font-size:16px";
+  const restart = document.createElement("button");
+  restart.className = "jupyter-button flappy-fly-restart";
+  restart.style.cssText = "font-size:16px;height:32px;padding:0 14px";
+  const status = document.createElement("span");
+  status.className = "flappy-fly-status";
+  bar.append(restart, status);
+  root.append(canvas, bar);
+  el.appendChild(root);
+  const ctx = canvas.getContext("2d");
+
+  let scene = model.get("scene");
+  let target = scene.y / C.height;  // until the pointer moves: where the bird is
+  let flying = false;  // this view runs the clock of a flight
+  let pending = false;  // a message is out and its reply has not come
+  let missed = false;  // a tick found a step in flight: it is taken when the reply comes, not queued
+  let clock = null;
+  const trace = () => window.flappyFlyTrace;  // set by benchmarks/bench_fly.py: what happened when
+
+  function text(lines, x, y, size, align) {
+    ctx.font = `bold ${size}px sans-serif`;
+    ctx.textAlign = align;
+    ctx.lineWidth = 4;
+    ctx.strokeStyle = "rgba(255, 255, 255, 0.85)";
+    ctx.fillStyle = "#111";
+    lines.forEach((line, i) => {
+      ctx.strokeText(line, x, y + i * size * 1.3);
+      ctx.fillText(line, x, y + i * size * 1.3);
+    });
+  }
+
+  function pipe(x, gaps) {
+    // rows further than drawn_gap_half from every gap centre are pipe, as flappy.plots.screen draws them
+    const left = Math.trunc(x) - C.pipe_half_width, width = 2 * C.pipe_half_width;
+    const openings = [...new Set(gaps)].sort((a, b) => a - b);
+    let top = 0;
+    for (const g of openings) {
+      const end = Math.ceil(g - C.drawn_gap_half);
+      if (end > top) ctx.fillRect(left, top, width, end - top);
+      top = Math.max(top, Math.floor(g + C.drawn_gap_half) + 1);
+    }
+    if (top < C.height) ctx.fillRect(left, top, width, C.height - top);
+  }
+
+  function draw() {
+    ctx.setTransform(ratio, 0, 0, ratio, 0, 0);
+    ctx.fillStyle = C.sky;
+    ctx.fillRect(0, 0, C.width, C.height);
+    ctx.fillStyle = C.pipe;
+    for (const [x, g1, g2] of scene.pipes) pipe(x, [g1, g2]);
+    ctx.fillStyle = C.bird;
+    ctx.beginPath();
+    ctx.arc(C.bird_x + 0.5, scene.y + 0.5, C.bird_radius, 0, 2 * Math.PI);
+    ctx.fill();
+    const y = target * C.height;  // the target line: drawn at once, the bird follows on the next reply
+    ctx.strokeStyle = C.line;
+    ctx.lineWidth = 2;
+    ctx.setLineDash([10, 6]);
+    ctx.beginPath();
+    ctx.moveTo(0, y);
+    ctx.lineTo(C.width, y);
+    ctx.stroke();
+    ctx.setLineDash([]);
+    const head = `step ${scene.step}   pipes passed ${scene.score}   seed ${scene.seed}`;
+    let middle = [];
+    if (scene.done) {
+      middle = [`${scene.words} at step ${scene.step}`, `click or Space: fly again (seed ${scene.next_seed})`];
+    } else if (!scene.running) {
+      middle = ["click or press Space to fly", "the pointer's height is the bird's target",
+                "(or Up/Down, W/S after a click)"];
+    }
+    text([head], 12, 30, 20, "left");
+    text(middle, C.width / 2, C.height / 2 - 13 * middle.length, 26, "center");
+    // only what changed is written into the page: a text change every step would re-lay the notebook out
+    // the picture in words, between flights (at a crash: the cause and the step)
+    set(canvas, "ariaLabel", scene.running ? `flying, seed ${scene.seed}` : [head, ...middle].join(", "));
+    set(canvas.dataset, "step", String(scene.step));
+    set(canvas.dataset, "done", scene.done ? "1" : "0");
+    // a flight whose view is gone (its output re-rendered) is taken over here, not left hanging
+    set(restart, "textContent", scene.running ? (flying ? `flying seed ${scene.seed}` : "fly here") :
+      `Fly seed ${scene.next_seed}`);
+    set(restart, "disabled", flying);
+  }
+
+  function set(object, key, value) {
+    if (object[key] !== value) object[key] = value;
+  }
+
+  function send(message) {
+    pending = true;
+    if (trace()) trace().push({ kind: "sent", step: scene.step, target: message.target, t: performance.now() });
+    model.send(message);
+  }
+
+  function start() {
+    if (!flying && !pending) send({ kind: "start", view });
+  }
+
+  function tick() {
+    missed = flying && pending;
+    if (flying && !pending) send({ kind: "step", target: Math.round(target * 1e4) / 1e4 });
+  }
+
+  function stop() {
+    flying = false;
+    if (clock !== null) window.clearInterval(clock);
+    clock = null;
+  }
+
+  function onMessage(message) {
+    if (!message || message.kind !== "scene") return;
+    pending = false;
+    scene = message;
+    if (scene.running && scene.driver === view) {
+      flying = true;
+      if (clock === null) clock = window.setInterval(tick, C.tick_ms);
+    } else {
+      stop();  // the flight ended, or another view runs its clock
+    }
+    draw();
+    if (trace()) trace().push({ kind: "drawn", step: scene.step, t: performance.now() });
+    if (missed) tick();  // a late reply: at most one step in flight, and the pace stays near the clock's
+  }
+
+  function aim(y) {
+    target = Math.min(1, Math.max(0, y));
+    draw();
+    if (trace()) requestAnimationFrame(() => trace().push({ kind: "painted", t: performance.now() }));
+  }
+
+  canvas.addEventListener("pointermove", (event) => {
+    const box = canvas.getBoundingClientRect();
+    aim((event.clientY - box.top) / box.height);
+    if (trace()) trace().push({ kind: "move", target: Math.round(target * 1e4) / 1e4, t: event.timeStamp });
+  });
+  canvas.addEventListener("pointerdown", () => {
+    canvas.focus({ preventScroll: true });
+    start();
+  });
+  // the notebook may take the keyboard back as it activates the cell: take it again once the click is done
+  canvas.addEventListener("click", () => canvas.focus({ preventScroll: true }));
+  canvas.addEventListener("focus", () => { canvas.style.outlineColor = C.line; });
+  canvas.addEventListener("blur", () => { canvas.style.outlineColor = "transparent"; });
+  canvas.addEventListener("keydown", (event) => {
+    if (event.altKey || event.ctrlKey || event.metaKey) return;
+    const key = event.key.toLowerCase();
+    if (key === "arrowup" || key === "w") aim(target - C.key_step);
+    else if (key === "arrowdown" || key === "s") aim(target + C.key_step);
+    else if (key === " ") start();
+    else return;
+    event.preventDefault();  // no scrolling, and the deck does not step a slide as well
+    event.stopPropagation();
+  });
+  restart.addEventListener("click", start);
+  const onStatus = () => set(status, "textContent", model.get("status"));
+  model.on("msg:custom", onMessage);
+  model.on("change:status", onStatus);
+  draw();
+  onStatus();
+  return () => {
+    stop();
+    model.off("msg:custom", onMessage);
+    model.off("change:status", onStatus);
+  };
+}
+
+export default { render };
