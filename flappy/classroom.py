@@ -66,12 +66,12 @@ class Class:
         for flight in self.flights:
             ends[flight.end] = ends.get(flight.end, 0) + 1
         pilots = sorted({f.pilot for f in self.flights})
-        lines = [f"{len(self.flights)} {self.difficulty} flights by {len(pilots)} pilots from {self.folder}: "
-                 + ", ".join(f"{n} {end}" for end, n in sorted(ends.items()))]
+        lines = [f"{self.folder}: {len(self.flights)} {self.difficulty} flights, {len(pilots)} pilots; ends: "
+                 + ", ".join(f"{end} {n}" for end, n in sorted(ends.items()))]
         gaps = self.gap_counts()
         if gaps:
-            lines.append("  gaps taken: " + ", ".join(f"pipe {g['pipe']} {g['upper']} up / {g['lower']} down"
-                                                     for g in gaps[:4]) + (" ..." if len(gaps) > 4 else ""))
+            lines.append("  gaps taken, up/down: " + ", ".join(f"pipe {g['pipe']} {g['upper']}/{g['lower']}"
+                                                              for g in gaps[:4]) + (", ..." if len(gaps) > 4 else ""))
         if self.skipped:
             lines.append(f"  skipped {len(self.skipped)} shorter than one chunk ({self.chunk} steps): "
                          + ", ".join(f.path.name for f in self.skipped))

@@ -165,7 +165,7 @@ def classes_control(seed: int) -> dict:
     rows = {}
     for label, folder in _example_classes().items():
         run = bc_recipe("hard", demos=classroom.to_demos(classroom.load_folder(folder)), seed=seed, eval_episodes=None)
-        rows[f"hard, BC on a class: {label}"] = scored(run.policy, "hard")
+        rows[f"hard, class {label.replace(' flights', '')}"] = scored(run.policy, "hard")
     return rows
 
 
