@@ -22,9 +22,10 @@ function render({ model, el }) {
   bar.style.cssText = "display:flex;align-items:center;gap:12px;margin:6px 0;font-size:16px";
   const restart = document.createElement("button");
   restart.className = "jupyter-button flappy-fly-restart";
-  restart.style.cssText = "font-size:16px;height:32px;padding:0 14px";
+  restart.style.cssText = "font-size:16px;height:32px;padding:0 14px;flex:none;white-space:nowrap;width:auto";
   const status = document.createElement("span");
   status.className = "flappy-fly-status";
+  status.style.cssText = "min-width:0;overflow-wrap:anywhere";
   bar.append(restart, status);
   root.append(canvas, bar);
   el.appendChild(root);
@@ -38,9 +39,14 @@ function render({ model, el }) {
   let clock = null;
   const trace = () => window.flappyFlyTrace;  // set by benchmarks/bench_fly.py: what happened when
 
-  function text(lines, x, y, size, align) {
+  function text(lines, x, y, size, align, panel) {
     ctx.font = `bold ${size}px sans-serif`;
     ctx.textAlign = align;
+    if (panel && lines.length) {  // a pale panel: the words stay legible over the pipes
+      const width = Math.max(...lines.map((line) => ctx.measureText(line).width)) + 2 * size;
+      ctx.fillStyle = "rgba(255, 255, 255, 0.6)";
+      ctx.fillRect(x - width / 2, y - 1.3 * size, width, (lines.length + 0.5) * size * 1.3);
+    }
     ctx.lineWidth = 4;
     ctx.strokeStyle = "rgba(255, 255, 255, 0.85)";
     ctx.fillStyle = "#111";
@@ -91,7 +97,7 @@ function render({ model, el }) {
                 "(or Up/Down, W/S after a click)"];
     }
     text([head], 12, 30, 20, "left");
-    text(middle, C.width / 2, C.height / 2 - 13 * middle.length, 26, "center");
+    text(middle, C.width / 2, C.height / 2 - 13 * middle.length, 26, "center", true);
     // only what changed is written into the page: a text change every step would re-lay the notebook out
     // the picture in words, between flights (at a crash: the cause and the step)
     set(canvas, "ariaLabel", scene.running ? `flying, seed ${scene.seed}` : [head, ...middle].join(", "));
@@ -145,6 +151,7 @@ function render({ model, el }) {
 
   function aim(y) {
     target = Math.min(1, Math.max(0, y));
+    canvas.dataset.target = (Math.round(target * 1e4) / 1e4).toString();  // what the next step sends
     draw();
     if (trace()) requestAnimationFrame(() => trace().push({ kind: "painted", t: performance.now() }));
   }
@@ -176,6 +183,7 @@ function render({ model, el }) {
   const onStatus = () => set(status, "textContent", model.get("status"));
   model.on("msg:custom", onMessage);
   model.on("change:status", onStatus);
+  canvas.dataset.target = (Math.round(target * 1e4) / 1e4).toString();
   draw();
   onStatus();
   return () => {
