@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from flappy import arguments
+from flappy import arguments, checks
 from flappy.chunking import ACTION_CHUNK, EXECUTE_STEPS
 from flappy.controls import SEEDS
 from flappy.dagger import RELABELERS
@@ -38,6 +38,7 @@ from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.physics import check_difficulty
 from flappy.recipes import bc_recipe, dagger_recipe
 
+DEFAULT = ("episodes", (5, 10, 20))  # notebook 07's run: about 90 s on a 2-core laptop, and it teaches the trap
 STD_DDOF = 0  # the spread over seeds: the population std of the per-seed means, as `python -m flappy` prints it
 ESCAPED = 800  # steps: a mean over seeds this long has got past the trap (notebook 07: both fixes > 800, BC <= 500)
 
@@ -252,3 +253,64 @@ def run(knob: str, values: Sequence, difficulty: str = "hard", seeds: Sequence[i
                 bar.update()
     return Experiment(knob, values, difficulty, seeds, results, time.perf_counter() - start)
 
+
+
+# Exercise 7.2: the student's 2-3 sentences, shown next to the run and a model answer, with no verdict (as 6.2).
+MODEL_ANSWER = (
+    "More demonstrations do not get BC past the trap: at 5, 10 and 20 demo episodes the mean over five seeds stays "
+    "below 450 of 1000 steps, and 20 do worse than 10 by more than the spread. The demos stay bimodal at every "
+    "double pipe, so MSE still fits the wall between the openings; with 20 episodes most crashes leave the wall "
+    "instead: the tighter fit drifts off the midpoint during the long hover, where the expert never flew, and "
+    "misses both openings."
+)
+REFLECTION_IDEAS = (
+    "what the figure shows, against the seeds' spread",
+    "why, by a mechanism of the series (MSE's mean of two openings, drift, the relabeller)",
+    "one number of your table as evidence",
+)
+
+
+@dataclass(frozen=True, repr=False)
+class Reflection:
+    """The student's reflection on their run, the run in numbers and a model answer; no verdict."""
+
+    text: str
+    experiment: Experiment
+
+    def _parts(self) -> tuple[str, str, str]:
+        run = self.experiment
+        measured = "; ".join(f"{v}: {m:.0f} ± {s:.0f} ({w} of {c} crashes in the wall)" for v, m, s, w, c in zip(
+            run.values, run.mean, run.std, run.crashes("between_gaps"), run.crashes()))
+        default = (run.knob, run.values) == DEFAULT and run.difficulty == "hard"
+        model = "A model answer" + ("" if default else f" for the default run ({DEFAULT[0]} {list(DEFAULT[1])})")
+        ideas = "; ".join(f"({i}) {idea}" for i, idea in enumerate(REFLECTION_IDEAS, 1))
+        return f"Your run ({run.knob}, {run.difficulty}): {measured}.", model, ideas
+
+    def __str__(self) -> str:
+        measured, model, ideas = self._parts()
+        return (f"reflection (not graded). Yours: \"{self.text}\" {measured} {model}: \"{MODEL_ANSWER}\" "
+                f"Compare: does yours say {ideas}? If one is missing, add it in your own words.")
+
+    def __repr__(self) -> str:
+        return str(self)
+
+    def _repr_markdown_(self) -> str:
+        measured, model, ideas = self._parts()
+        quoted = "\n".join(f"> {line}" if line else ">" for line in self.text.splitlines())
+        return (f"\U0001f4dd **reflection (not graded).** Yours:\n\n{quoted}\n\n{measured}\n\n{model}:\n\n"
+                f"> {MODEL_ANSWER}\n\nCompare: does yours say {ideas}? If one is missing, add it in your own words.")
+
+
+def reflect(text: object, experiment: Experiment) -> Reflection | checks.CheckResult:
+    """Show the student's reflection on ``experiment`` next to its numbers and a model answer (Exercise 7.2).
+
+    Free text gets no verdict (see :mod:`flappy.checks.reflection`, whose reading of the
+    text this reuses): an empty or placeholder text is "not attempted yet". It never raises.
+    """
+    shown = checks.reflection(text)
+    if isinstance(shown, checks.CheckResult):
+        return shown
+    if not isinstance(experiment, Experiment):
+        return checks.CheckResult("reflection", "not_attempted", "Run the experiment cell first: it makes "
+                                  "`experiment`, which this cell shows next to your reflection.")
+    return Reflection(shown.text, experiment)

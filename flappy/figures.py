@@ -9,8 +9,10 @@ trained policy's curves by a pixel, passes while a changed figure fails.
 
 Everything is trained once per run, at seed 0: BC with :func:`flappy.recipes.bc_recipe`,
 flow matching with :func:`flappy.recipes.flow_recipe` and DAgger from that BC
-run (see :func:`escape_runs`); then drawn with the Agg backend at a fixed size and dpi, without
-timestamps or version strings in the files: the same code writes the same bytes.
+run (see :func:`escape_runs`); DAgger's rounds over seeds 0-4 are read from
+``measurements/controls.json`` (:func:`dagger_round_means`). Then drawn with the
+Agg backend at a fixed size and dpi, without timestamps or version strings in the
+files: the same code writes the same bytes.
 """
 
 from __future__ import annotations
@@ -30,7 +32,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from PIL import Image
 
-from flappy import arguments, files
+from flappy import arguments, controls, files
 from flappy.dagger import DaggerResult, dagger
 from flappy.evaluate import EVAL_EPISODES, EvalResult, evaluate, evaluate_expert
 from flappy.expert import Expert
@@ -44,8 +46,9 @@ DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
 # Mean |difference| per RGB channel, in 0..255 levels. Figures of the env, the expert and the maths are
 # drawn from float64 numpy and come out identical; a figure of a trained policy moves with torch's float
 # rounding: under ATEN_CPU_CAPABILITY=default the hero figure's 50 BC curves shift by a pixel or two,
-# a difference of 1.6, and DAgger's deterministic run reaches 1000 a round later, 2.6. Swapping the hero
-# for its expert-only sibling is a difference of 18.
+# a difference of 1.6, and DAgger's seed-0 deterministic run (drawn here until its rounds came from the
+# five seeds' measurements) reached 1000 a round later, 2.6. Swapping the hero for its expert-only sibling
+# is a difference of 18.
 TOLERANCE = 0.25
 TRAINED_TOLERANCE = 3.0
 
@@ -148,10 +151,14 @@ def _flow_branches(fig: Figure) -> None:
 
 
 def _dagger_rounds(fig: Figure) -> None:
-    _, deterministic, stochastic = escape_runs()
-    runs_ = {"deterministic relabeller (always the upper gap)": deterministic,
-             "stochastic relabeller (a coin flip per state)": stochastic}
-    escape.plot_dagger_rounds(runs_, runs()[1].result.mean, fig.subplots())
+    escape.plot_dagger_rounds(dagger_round_means(), fig.subplots())
+
+
+def dagger_round_means() -> dict[str, list[list[float]]]:
+    """Each relabeller's per-seed mean length after every round, seeds 0-4, from ``measurements/controls.json``."""
+    rows = controls.rows("dagger")
+    return {f"{relabeler} relabeller": [seed["round_means"] for seed in rows[f"hard, DAgger, {relabeler}"]]
+            for relabeler in ("deterministic", "stochastic")}
 
 
 # name -> (how to draw it, size in inches, whether it shows a trained policy)
@@ -169,7 +176,7 @@ FIGURES: dict[str, tuple[Callable[[Figure], None], tuple[float, float], bool]] =
     "crash_causes": (_crash_causes, (10.0, 4.2), True),
     "flow_samples": (_flow_samples, (10.0, 4.6), True),
     "flow_branches": (_flow_branches, (10.0, 4.6), True),
-    "dagger_rounds": (_dagger_rounds, (10.0, 4.6), True),
+    "dagger_rounds": (_dagger_rounds, (10.0, 4.6), False),  # drawn from measurements/controls.json
 }
 
 

@@ -12,7 +12,7 @@ from plot_checks import draws_on_given_axes, title_of
 
 import flappy as fb  # noqa: E402
 from flappy import physics as ph  # noqa: E402
-from flappy.dagger import DaggerResult, dagger  # noqa: E402
+from flappy.dagger import dagger  # noqa: E402
 from flappy.evaluate import EvalResult  # noqa: E402
 from flappy.losses import mse_loss  # noqa: E402
 from flappy.plots import escape  # noqa: E402
@@ -104,20 +104,36 @@ def test_policy_branches_colour_each_passage_by_the_gap_it_went_through(hard):
     assert title_of(escape.plot_policy_branches(demos.episodes, title="mine")) == "mine"
 
 
-def _fake_run(means: list[float], relabeler: str) -> DaggerResult:
-    results = [EvalResult("hard", m, 10.0, np.full(5, int(m)), float(m >= 1000), {}) for m in means]
-    return DaggerResult(policy=None, results=results, demos=None, relabeler=relabeler)
-
-
-def test_dagger_rounds_return_their_axes_and_name_who_escaped(hard):
-    rounds = hard[3]
-    draws_on_given_axes(lambda ax: escape.plot_dagger_rounds({"tiny": rounds}, ax=ax))
-    runs = {"deterministic": _fake_run([400, 800, 1000], "deterministic"),
-            "stochastic": _fake_run([400, 450, 340], "stochastic")}
-    assert title_of(escape.plot_dagger_rounds(runs)) == "DAgger escapes only with a consistent relabeller"
-    assert title_of(escape.plot_dagger_rounds({"s": runs["stochastic"]})) == "No DAgger run escapes the trap"
+def test_dagger_rounds_draw_the_mean_over_seeds_with_its_spread_and_name_who_escaped(hard):
+    draws_on_given_axes(lambda ax: escape.plot_dagger_rounds({"tiny": [hard[3].means]}, ax=ax))
+    escapes, trapped = [[400, 800, 1000], [420, 900, 990]], [[400, 450, 340], [420, 250, 252]]
+    ax = escape.plot_dagger_rounds({"deterministic relabeller": escapes, "stochastic relabeller": trapped})
+    assert title_of(ax) == "DAgger escapes the trap only with the deterministic relabeller, on all 2 seeds"
+    (curve,) = [line for line in ax.get_lines() if line.get_label().startswith("deterministic")]
+    np.testing.assert_allclose(curve.get_ydata(), [410, 850, 995])  # the mean over seeds of each round
+    band = ax.collections[0].get_paths()[0].vertices  # its spread: the population std over seeds, within the cap
+    assert {400.0, 800.0, 900.0, 1000.0} <= set(np.round(band[:, 1], 6)) and band[:, 1].max() == 1000
+    assert any("ddof=0" in t.get_text() for t in ax.get_legend().get_texts())
+    one_seed_short = [[400, 800, 1000], [420, 430, 440]]  # the mean escapes, one seed does not
+    runs = {"deterministic relabeller": one_seed_short, "stochastic relabeller": trapped}
+    assert title_of(escape.plot_dagger_rounds(runs)) == "DAgger escapes the trap only with the deterministic relabeller"
+    assert title_of(escape.plot_dagger_rounds({"s": trapped})) == "No DAgger run escapes the trap"
     with pytest.raises(ValueError, match="empty"):
         escape.plot_dagger_rounds({})
+    with pytest.raises(ValueError, match="seeds, rounds"):
+        escape.plot_dagger_rounds({"one seed's rounds, flat": [400, 800, 1000]})
+
+
+def test_the_experiment_figure_draws_every_seed_and_titles_the_takeaway():
+    results = {v: [EvalResult("hard", m, 10.0, np.full(50, m), 0.0, {"between_gaps": 1}) for m in ms]
+               for v, ms in {5: [300, 500, 400], 10: [420, 440, 430]}.items()}
+    run = fb.experiment.Experiment("episodes", (5, 10), "hard", (0, 1, 2), results)
+    ax = draws_on_given_axes(lambda ax: escape.plot_experiment(run, ax=ax))
+    assert title_of(ax) == run.takeaway() == "No number of demo episodes tried gets BC past the trap"
+    seeds = [line for line in ax.get_lines() if line.get_marker() == "o"]  # one per seed, a point per value
+    assert sorted(y for line in seeds for y in line.get_ydata()) == sorted([300, 500, 400, 420, 440, 430])
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["5", "10"]
+    assert any("ddof=0" in t.get_text() and "seeds 0-2" in t.get_text() for t in ax.get_legend().get_texts())
 
 
 def test_results_table_lines_up_every_method_and_difficulty(hard):

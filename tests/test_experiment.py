@@ -114,3 +114,25 @@ def test_mean_and_population_std_over_seeds_and_the_crashes_of_every_seed():
 ])
 def test_the_takeaway_says_what_the_run_shows(knob, table, difficulty, title):
     assert made(knob, table, difficulty).takeaway() == title
+
+
+def test_the_reflection_is_shown_beside_the_run_and_a_model_answer_with_no_verdict():
+    run = made("episodes", {5: [388] * 2, 10: [432] * 2, 40: [315] * 2})  # not the default's values
+    shown = experiment.reflect("More episodes do not help: the wall stays.", run)
+    text = str(shown)
+    assert text.startswith("reflection (not graded). Yours: \"More episodes do not help: the wall stays.\"")
+    assert "5: 388 ± 0 (6 of 8 crashes in the wall)" in text and "A model answer for the default run" in text
+    assert experiment.MODEL_ANSWER in shown._repr_markdown_()
+    default = made("episodes", {v: [400] * 2 for v in experiment.DEFAULT[1]})
+    assert "A model answer:" in str(experiment.reflect("More episodes do not help at all.", default))
+
+
+STUB = "\nYour answer here. (Exercise 7.2: what your figure shows and why, in 2-3 sentences of your own)\n"
+
+
+@pytest.mark.parametrize("text", [STUB, "", None, 42])
+def test_an_empty_reflection_or_no_run_is_not_attempted_and_never_raises(text):
+    run = made("episodes", {5: [388] * 2})
+    assert experiment.reflect(text, run).status == "not_attempted"
+    missing = experiment.reflect("The wall stays where it was.", None)
+    assert missing.status == "not_attempted" and "Run the experiment cell first" in missing.message

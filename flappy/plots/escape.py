@@ -1,17 +1,20 @@
-"""Notebook 07's pictures of the way out: the branches a policy flies, DAgger's rounds, all methods side by side.
+"""Notebook 07's pictures of the way out: the branches a policy flies, DAgger's rounds, all methods side by side,
+and the experiment a student runs.
 
 Introduced in notebook 07.
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from matplotlib.axes import Axes
 
 from flappy import physics as ph
-from flappy.dagger import DaggerResult
 from flappy.env import MAX_STEPS
 from flappy.evaluate import EvalResult
+from flappy.experiment import KNOBS, Experiment
 from flappy.plots.base import (
     BC_COLOR,
     CAUSE_WORDS,
@@ -19,7 +22,6 @@ from flappy.plots.base import (
     OKABE_ITO,
     UPPER_COLOR,
     double_pipe_stage,
-    legend_below,
     legend_outside,
     new_axes,
     wrap,
@@ -96,55 +98,98 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
     return ax
 
 
-def _escaped(means: list[float], bc_mean: float) -> bool:
-    """Did the last round get at least halfway from BC's mean length to the cap?"""
-    return means[-1] >= bc_mean + 0.5 * (MAX_STEPS - bc_mean)
+def _escaped(last: float, bc_mean: float) -> bool:
+    """Did a last round get at least halfway from BC's mean length to the cap?"""
+    return last >= bc_mean + 0.5 * (MAX_STEPS - bc_mean)
 
 
-def plot_dagger_rounds(runs: dict[str, DaggerResult], bc_mean: float | None = None, ax: Axes | None = None) -> Axes:
-    """The mean ± std episode length after every DAgger round, one curve per run; round 0 is BC.
+def plot_dagger_rounds(rounds: dict[str, Sequence[Sequence[float]]], ax: Axes | None = None) -> Axes:
+    """The mean episode length after every DAgger round over training seeds, with its spread; round 0 is BC.
 
-    Introduced in notebook 07. A run has escaped the trap when its last round
-    gets at least halfway from BC's mean to the 1000-step cap.
+    Introduced in notebook 07. Each curve is the mean over seeds of each seed's mean
+    length (over the 50 evaluation episodes); its band is the population std
+    (``ddof=0``) of those per-seed means. A run has escaped the trap when its last
+    round gets at least halfway from BC's mean to the 1000-step cap.
 
     Args:
-        runs: name -> :class:`~flappy.dagger.DaggerResult` (``results[k]`` after ``k`` rounds).
-        bc_mean: BC's mean length, drawn as a horizontal line; by default the
-            first run's round 0.
+        rounds: name -> the per-seed mean length after each round, ``(seeds, rounds + 1)``:
+            the ``round_means`` of :func:`flappy.controls.rows` ``("dagger")``, one list per seed.
     """
-    if not runs:
-        raise ValueError("runs is empty: pass at least one name -> DaggerResult")
+    if not rounds:
+        raise ValueError("rounds is empty: pass at least one name -> per-seed round means (seeds, rounds + 1)")
+    curves = {name: np.asarray(r, dtype=np.float64) for name, r in rounds.items()}
+    for name, per_seed in curves.items():
+        if per_seed.ndim != 2 or per_seed.shape[1] < 2:
+            raise ValueError(f"rounds[{name!r}] must be (seeds, rounds + 1) per-seed mean lengths, round 0 BC, "
+                             f"got shape {per_seed.shape}")
     ax = new_axes(ax, (10.0, 4.6))
-    bc_mean = next(iter(runs.values())).means[0] if bc_mean is None else float(bc_mean)
-    ax.axhline(MAX_STEPS, color="0.4", ls=":", lw=2.5, label=f"the cap: {MAX_STEPS} steps")
-    ax.axhline(bc_mean, color=BC_COLOR, ls="--", lw=2.5, label=f"BC: {bc_mean:.0f} steps")
-    shift = 0.06 * (np.arange(len(runs)) - (len(runs) - 1) / 2)  # error bars side by side, not on top
-    rounds = 0
-    for (name, run), color, dx in zip(runs.items(), RUN_COLORS * len(runs), shift):
-        k = np.arange(len(run.results))
-        std, means = np.array([r.std for r in run.results]), np.array(run.means)
-        spread = np.stack([np.minimum(std, means), np.minimum(std, MAX_STEPS - means)])  # lengths lie in [0, cap]
-        ax.errorbar(k + dx, means, spread, fmt="o-", color=color, lw=3, ms=8, capsize=5, elinewidth=2,
-                    label=f"{name}: {run.means[0]:.0f} → {run.means[-1]:.0f}")
-        rounds = max(rounds, len(k) - 1)
-    ax.set_xticks(range(rounds + 1), ["0\n(BC)", *map(str, range(1, rounds + 1))])
-    ax.set_xlim(-0.3, rounds + 0.3)
+    seeds = {len(per_seed) for per_seed in curves.values()}
+    n = seeds.pop() if len(seeds) == 1 else None
+    bc_mean = float(next(iter(curves.values()))[:, 0].mean())
+    last = max(per_seed.shape[1] for per_seed in curves.values()) - 1
+    for y, color, ls, words, side in ((MAX_STEPS, "0.4", ":", f"the cap: {MAX_STEPS} steps", 1),
+                                      (bc_mean, BC_COLOR, "--", f"BC: {bc_mean:.0f} steps", -1)):
+        ax.axhline(y, color=color, ls=ls, lw=2.5)
+        ax.text(last + 0.15, y + side * 12, words, color=color, ha="right", va="bottom" if side > 0 else "top")
+    escaped, every_seed = [], []
+    for (name, per_seed), color in zip(curves.items(), RUN_COLORS * len(curves)):
+        k = np.arange(per_seed.shape[1])
+        mean, std = per_seed.mean(axis=0), per_seed.std(axis=0, ddof=0)
+        ax.fill_between(k, np.maximum(mean - std, 0), np.minimum(mean + std, MAX_STEPS), color=color, alpha=0.25,
+                        lw=0)
+        ax.plot(k, mean, "o-", color=color, lw=3, ms=8, label=f"{name}: {mean[0]:.0f} → {mean[-1]:.0f}")
+        if _escaped(mean[-1], bc_mean):
+            escaped.append(name)
+            every_seed.append(all(_escaped(last, first) for first, last in per_seed[:, [0, -1]]))
+    ax.set_xticks(range(last + 1), ["0\n(BC)", *map(str, range(1, last + 1))])
+    ax.set_xlim(-0.2, last + 0.2)
     ax.set_ylim(0, 1.1 * MAX_STEPS)
     ax.set_xlabel("DAgger round")
-    ax.set_ylabel("episode length\n(mean ± std, steps)")  # the bars stop at 0 and at the cap
-    escaped = [_escaped(run.means, bc_mean) for run in runs.values()]
-    relabelers = {run.relabeler for run, e in zip(runs.values(), escaped) if e}
-    if all(escaped):
-        title = "Every DAgger run escapes the trap"
-    elif not any(escaped):
+    over = f"{n} training seeds" if n else "training seeds"
+    ax.set_ylabel(f"episode length (steps),\nmean over {over}")
+    ax.fill_between([], [], color="0.6", alpha=0.4, label=f"band: ± std over {n or 'the'} seeds (population, ddof=0)")
+    if not escaped:
         title = "No DAgger run escapes the trap"
-    elif relabelers == {"deterministic"}:
-        title = "DAgger escapes only with a consistent relabeller"
+    elif len(escaped) == len(curves):
+        title = "Every DAgger run escapes the trap"
     else:
-        title = "DAgger escapes only in " + ", ".join(n for n, e in zip(runs, escaped) if e)
+        title = "DAgger escapes the trap only with the " + " and the ".join(escaped)
+    if escaped and all(every_seed) and n and n > 1:
+        title += f", on all {n} seeds"
     ax.set_title(wrap(title, 60))
-    # beside the picture: where a run's curve passes depends on the CPU's float rounding (see flappy.figures)
-    legend_below(ax, ncol=1, drop=0.95)
+    # just above BC's line, where the curves have parted: the trapped runs below it, the escaped ones near the cap
+    ax.legend(loc="lower right", bbox_to_anchor=(1.0, (bc_mean + 25) / ax.get_ylim()[1]), frameon=False)
+    return ax
+
+
+def plot_experiment(experiment: Experiment, ax: Axes | None = None) -> Axes:
+    """One knob against the mean episode length over training seeds: each seed's point, their mean ± std.
+
+    Introduced in notebook 07, for the experiment a student runs (:func:`flappy.experiment.run`).
+    The values sit evenly spaced in the order given; the std is the population std
+    (``ddof=0``) of the per-seed means. The title is :meth:`~flappy.experiment.Experiment.takeaway`.
+    """
+    ax = new_axes(ax, (10.0, 4.6))
+    per_seed, x = experiment.per_seed, np.arange(len(experiment.values))  # (V, S), (V,)
+    seeds, n = experiment.seeds, len(experiment.results[experiment.values[0]][0].lengths)
+    spelled = f"{seeds[0]}-{seeds[-1]}" if list(seeds) == list(range(seeds[0], seeds[-1] + 1)) else ", ".join(
+        map(str, seeds))
+    ax.axhline(MAX_STEPS, color="0.4", ls=":", lw=2.5, label=f"the cap:\n{MAX_STEPS} steps")
+    jitter = 0.04 * (np.arange(len(seeds)) - (len(seeds) - 1) / 2)  # the seeds side by side, not on top
+    for j in range(len(seeds)):
+        ax.plot(x + jitter[j], per_seed[:, j], "o", color=OKABE_ITO["sky blue"], ms=9, alpha=0.8,
+                mec="white", mew=1, label=f"one training seed:\nits mean over {n} episodes" if j == 0 else None)
+    numeric = experiment.knob != "relabeler"  # an order to join the means along
+    ax.errorbar(x, experiment.mean, experiment.std, fmt="D-" if numeric else "D", color="black", lw=3, ms=10,
+                capsize=8, elinewidth=2.5, capthick=2.5, zorder=5,
+                label=f"mean over seeds {spelled}\n± std (population, ddof=0)")
+    ax.set_xticks(x, [str(v) for v in experiment.values])
+    ax.set_xlim(-0.5, len(x) - 0.5)
+    ax.set_ylim(0, 1.1 * MAX_STEPS)
+    ax.set_xlabel(KNOBS[experiment.knob].axis)
+    ax.set_ylabel(f"mean episode length\n(steps, {experiment.difficulty} mode)")
+    ax.set_title(wrap(experiment.takeaway(), 60))
+    legend_outside(ax, labelspacing=0.9)
     return ax
 
 
