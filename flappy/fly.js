@@ -37,23 +37,21 @@ function render({ model, el }) {
   let pending = false;  // a message is out and its reply has not come
   let missed = false;  // a tick found a step in flight: it is taken when the reply comes, not queued
   let clock = null;
+  let frame = null;  // a picture is due at the next animation frame: one per frame, however many events came
+  let moved = false;  // the target line moved since the last picture (for the trace)
   const trace = () => window.flappyFlyTrace;  // set by benchmarks/bench_fly.py: what happened when
 
-  function text(lines, x, y, size, align, panel) {
+  function text(lines, x, y, size, align) {
     ctx.font = `bold ${size}px sans-serif`;
     ctx.textAlign = align;
-    if (panel && lines.length) {  // a pale panel: the words stay legible over the pipes
-      const width = Math.max(...lines.map((line) => ctx.measureText(line).width)) + 2 * size;
-      ctx.fillStyle = "rgba(255, 255, 255, 0.6)";
-      ctx.fillRect(x - width / 2, y - 1.3 * size, width, (lines.length + 0.5) * size * 1.3);
-    }
-    ctx.lineWidth = 4;
-    ctx.strokeStyle = "rgba(255, 255, 255, 0.85)";
+    if (!lines.length) return;
+    // a pale panel keeps the words legible over the pipes (an outline round each glyph costs far more)
+    const width = Math.max(...lines.map((line) => ctx.measureText(line).width)) + size;
+    const left = align === "center" ? x - width / 2 : x - size / 2;
+    ctx.fillStyle = "rgba(255, 255, 255, 0.65)";
+    ctx.fillRect(left, y - 1.1 * size, width, (lines.length + 0.3) * size * 1.3);
     ctx.fillStyle = "#111";
-    lines.forEach((line, i) => {
-      ctx.strokeText(line, x, y + i * size * 1.3);
-      ctx.fillText(line, x, y + i * size * 1.3);
-    });
+    lines.forEach((line, i) => ctx.fillText(line, x, y + i * size * 1.3));
   }
 
   function pipe(x, gaps) {
@@ -97,7 +95,7 @@ function render({ model, el }) {
                 "(or Up/Down, W/S after a click)"];
     }
     text([head], 12, 30, 20, "left");
-    text(middle, C.width / 2, C.height / 2 - 13 * middle.length, 26, "center", true);
+    text(middle, C.width / 2, C.height / 2 - 13 * middle.length, 26, "center");
     // only what changed is written into the page: a text change every step would re-lay the notebook out
     // the picture in words, between flights (at a crash: the cause and the step)
     set(canvas, "ariaLabel", scene.running ? `flying, seed ${scene.seed}` : [head, ...middle].join(", "));
@@ -130,6 +128,7 @@ function render({ model, el }) {
 
   function stop() {
     flying = false;
+    missed = false;
     if (clock !== null) window.clearInterval(clock);
     clock = null;
   }
@@ -144,16 +143,26 @@ function render({ model, el }) {
     } else {
       stop();  // the flight ended, or another view runs its clock
     }
-    draw();
-    if (trace()) trace().push({ kind: "drawn", step: scene.step, t: performance.now() });
+    if (trace()) trace().push({ kind: "reply", step: scene.step, t: performance.now() });
+    paint();
     if (missed) tick();  // a late reply: at most one step in flight, and the pace stays near the clock's
   }
 
   function aim(y) {
     target = Math.min(1, Math.max(0, y));
     canvas.dataset.target = (Math.round(target * 1e4) / 1e4).toString();  // what the next step sends
-    draw();
-    if (trace()) requestAnimationFrame(() => trace().push({ kind: "painted", t: performance.now() }));
+    moved = true;
+    paint();
+  }
+
+  function paint() {
+    if (frame !== null) return;
+    frame = requestAnimationFrame(() => {
+      frame = null;
+      draw();
+      if (trace()) trace().push({ kind: "drawn", step: scene.step, moved, t: performance.now() });
+      moved = false;
+    });
   }
 
   canvas.addEventListener("pointermove", (event) => {
@@ -188,6 +197,7 @@ function render({ model, el }) {
   onStatus();
   return () => {
     stop();
+    if (frame !== null) cancelAnimationFrame(frame);
     model.off("msg:custom", onMessage);
     model.off("change:status", onStatus);
   };
