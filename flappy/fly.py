@@ -232,8 +232,9 @@ def fly(difficulty: str = "hard", seed: int = 0, folder: str | Path | None = Non
     :func:`flappy.flights.save`; a flight closed before its end writes nothing.
 
     Returns:
-        a VBox: the game above a text box for the pilot's name. ``box.game`` is the
-        :class:`Game` (``start()``, ``step(target)``, ``flights``), ``box.canvas`` its front end.
+        a VBox: the game above a text box for the pilot's name. ``box.flights`` lists the
+        finished flights (:class:`Finished`); ``box.game`` is the :class:`Game` (``start()``,
+        ``step(target)``), ``box.canvas`` its front end.
     """
     game = Game(difficulty, seed, folder, name)
     canvas = FlyCanvas(game)
@@ -247,4 +248,5 @@ def fly(difficulty: str = "hard", seed: int = 0, folder: str | Path | None = Non
     pilot.observe(rename, names="value")
     box = FlyBox([canvas, pilot], frame_png(game.picture()))
     box.game, box.canvas, box.pilot = game, canvas, pilot
+    box.flights = game.flights  # the same list: every finished flight, (seed, targets, length, cause)
     return box

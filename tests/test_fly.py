@@ -52,7 +52,7 @@ def test_the_handler_steps_the_env_exactly(difficulty, seed):
     end = scenes[-1]
     assert (end["step"], end["cause"], end["done"]) == (length, cause, True)
     assert [s["step"] for s in scenes] == list(range(length + 1))  # the start, then one scene per step
-    assert box.game.flights == [fly_module.Finished(seed, tuple(WAVE[:length]), length, cause)]
+    assert box.flights == [fly_module.Finished(seed, tuple(WAVE[:length]), length, cause)]
     assert end["words"] == fly_module.CAUSE_WORDS[cause]
 
 
