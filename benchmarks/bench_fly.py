@@ -20,7 +20,7 @@ frame it draws (one a frame, with the line and the latest reply). From that log:
 - a step's three legs (medians): the browser sends -> the kernel's handler has it, the handler,
   the handler has sent -> the page has the reply (one wall clock: the kernel's
   ``time.time()`` and the page's ``performance.timeOrigin + performance.now()``). The widget
-  never has two steps in flight, so the pace is at most 1 / round trip.
+  has at most two steps in flight, so the pace is at most 2 / round trip.
 
 Kernel CPU: ``time.process_time`` around the widget's message handler (its ``cpu_s``),
 and the kernel process's whole CPU over the flights (comm, ipykernel, zmq) per step.

@@ -1,8 +1,11 @@
 // Fly it yourself: the front end of flappy/fly.py, an anywidget module (https://anywidget.dev).
 //
 // One physics: this runs the clock and draws; the kernel's FlappyBirdEnv steps the flight.
-// Every tick it sends the pilot's target if no step is in flight (a late reply skips ticks,
-// it never queues them); each reply is a scene: the bird's y, the pipes on screen, step, score.
+// Every tick it sends the pilot's target unless IN_FLIGHT steps are out unanswered (a late reply
+// skips ticks, it never queues more than that); each reply is a scene: the bird's y, the pipes on
+// screen, step, score. Two steps in flight keep the pace at the clock's while a reply takes up to
+// two ticks (JupyterLab's kernel-to-page leg alone took 43 ms here), and bound what can lag behind
+// the pointer to two steps: nothing piles up after the pointer stops.
 // The geometry and colours come from Python (model "constants"), never retyped here.
 
 function render({ model, el }) {
@@ -34,8 +37,9 @@ function render({ model, el }) {
   let scene = model.get("scene");
   let target = scene.y / C.height;  // until the pointer moves: where the bird is
   let flying = false;  // this view runs the clock of a flight
-  let pending = false;  // a message is out and its reply has not come
-  let missed = false;  // a tick found a step in flight: it is taken when the reply comes, not queued
+  const IN_FLIGHT = 2;  // steps sent whose replies have not come, at most
+  let pending = 0;  // messages out whose replies have not come
+  let missed = false;  // a tick found IN_FLIGHT steps out: it is taken when a reply comes, not queued
   let clock = null;
   let frame = null;  // a picture is due at the next animation frame: one per frame, however many events came
   let moved = false;  // the target line moved since the last picture (for the trace)
@@ -112,18 +116,18 @@ function render({ model, el }) {
   }
 
   function send(message) {
-    pending = true;
+    pending += 1;
     if (trace()) trace().push({ kind: "sent", step: scene.step, target: message.target, t: performance.now() });
     model.send(message);
   }
 
   function start() {
-    if (!flying && !pending) send({ kind: "start", view });
+    if (!flying && pending === 0) send({ kind: "start", view });
   }
 
   function tick() {
-    missed = flying && pending;
-    if (flying && !pending) send({ kind: "step", target: Math.round(target * 1e4) / 1e4 });
+    missed = flying && pending >= IN_FLIGHT;
+    if (flying && pending < IN_FLIGHT) send({ kind: "step", target: Math.round(target * 1e4) / 1e4 });
   }
 
   function stop() {
@@ -135,7 +139,7 @@ function render({ model, el }) {
 
   function onMessage(message) {
     if (!message || message.kind !== "scene") return;
-    pending = false;
+    pending = Math.max(pending - 1, 0);
     scene = message;
     if (scene.running && scene.driver === view) {
       flying = true;
@@ -145,7 +149,7 @@ function render({ model, el }) {
     }
     if (trace()) trace().push({ kind: "reply", step: scene.step, t: performance.now() });
     paint();
-    if (missed) tick();  // a late reply: at most one step in flight, and the pace stays near the clock's
+    if (missed && scene.running) tick();  // a late reply: the skipped tick now, so the pace stays the clock's
   }
 
   function aim(y) {
