@@ -21,11 +21,13 @@ import anywidget
 import ipywidgets as W
 import numpy as np
 import traitlets
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
 from flappy import arguments
 from flappy import physics as ph
 from flappy.env import MAX_STEPS, FlappyBirdEnv
-from flappy.plots.base import OKABE_ITO
+from flappy.plots.base import OKABE_ITO, SLIDE_DPI
 from flappy.plots.screen import BIRD_YELLOW, DRAWN_GAP_HALF, PIPE_GREEN, SKY
 from flappy.widget_canvas import Demo, frame_png
 
@@ -213,6 +215,32 @@ class FlyCanvas(anywidget.AnyWidget):
         super().close()
 
 
+OPENING_STEP = 130  # the opening picture: the first flight's pipes 0 (a double in hard mode) and 1 on screen
+
+
+def opening_picture(difficulty: str, seed: int) -> bytes:
+    """The picture a notebook read without a kernel shows: the first flight's pipes ahead, and what to do.
+
+    The env's own frame after ``OPENING_STEP`` steps of holding the middle of the
+    screen (pipe 0 and pipe 1 on screen), with the instructions over its upper part, as PNG.
+    """
+    env = FlappyBirdEnv(difficulty, render_mode="rgb_array")
+    env.reset(seed=seed)
+    for _ in range(OPENING_STEP):
+        env.step(0.5)
+    figure = Figure(figsize=(ph.SCREEN_WIDTH / SLIDE_DPI, ph.SCREEN_HEIGHT / SLIDE_DPI), dpi=SLIDE_DPI)
+    FigureCanvasAgg(figure)
+    ax = figure.add_axes((0, 0, 1, 1))
+    ax.imshow(env.render())
+    ax.set_axis_off()
+    words = ("Fly it yourself: run the cell, then click or press Space.\n"
+             "The bird's target is your pointer's height (or Up/Down, W/S).")
+    ax.text(ph.SCREEN_WIDTH / 2, 60, words, ha="center", va="center", fontsize=15, fontweight="bold",
+            bbox={"facecolor": "white", "alpha": 0.75, "edgecolor": "none", "pad": 6})
+    figure.canvas.draw()
+    return frame_png(np.asarray(figure.canvas.buffer_rgba())[..., :3])
+
+
 class FlyBox(Demo):
     """The widget :func:`fly` returns: its saved output also carries the start frame as ``image/png``."""
 
@@ -246,7 +274,7 @@ def fly(difficulty: str = "hard", seed: int = 0, folder: str | Path | None = Non
         canvas.status = game.status
 
     pilot.observe(rename, names="value")
-    box = FlyBox([canvas, pilot], frame_png(game.picture()))
+    box = FlyBox([canvas, pilot], opening_picture(difficulty, seed))
     box.game, box.canvas, box.pilot = game, canvas, pilot
     box.flights = game.flights  # the same list: every finished flight, (seed, targets, length, cause)
     return box

@@ -165,7 +165,11 @@ def test_the_start_picture_is_in_the_mimebundle():
     frame = np.asarray(Image.open(io.BytesIO(base64.b64decode(data["image/png"]))).convert("RGB"))
     env = fb.FlappyBirdEnv("hard", render_mode="rgb_array")
     env.reset(seed=0)
-    assert np.array_equal(frame, env.render())
+    for _ in range(fly_module.OPENING_STEP):
+        env.step(0.5)
+    # the env's own frame with the first flight's pipes on screen; the instructions cover only its top
+    assert frame.shape == (448, 800, 3) and np.array_equal(frame[120:], env.render()[120:])
+    assert (env.render()[120:] == fb.plots.screen.PIPE_GREEN).all(axis=-1).any()  # a pipe is in the picture
     scene = box.canvas.scene
     assert (scene["step"], scene["running"], scene["y"]) == (0, False, 224.0)
 
