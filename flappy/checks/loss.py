@@ -1,4 +1,4 @@
-"""Checker of the MSE loss exercise (notebook 04): ``mse_loss(policy, s_batch, a_batch)``.
+"""Checker of the MSE loss exercise, 5.1 (notebook 05): ``mse_loss(policy, s_batch, a_batch)``.
 
 The right loss is ``mean_{i,k} (policy(s)[i, k] - a[i, k])^2``, a scalar tensor
 with a gradient. The checker hands the student's function a probe policy

@@ -1,4 +1,4 @@
-"""Checker of the MSE-minimiser exercise (notebook 04): the best constant prediction.
+"""Checker of the MSE-minimiser exercise, 5.2 (notebook 05): the best constant prediction.
 
 ``best_constant(targets)`` returns the ``p`` that minimises ``mean((p - a)^2)``
 over a 1-D array of targets: their mean. On the bimodal targets below the

@@ -1,4 +1,4 @@
-"""Checker of the BC policy exercise (notebook 03): ``BCPolicy.__init__`` and ``forward``.
+"""Checker of the BC policy exercise, 4.1-4.2 (notebook 04): ``BCPolicy.__init__`` and ``forward``.
 
 The right network maps ``(B, state_dim)`` states to ``(B, action_dim)`` chunks in
 (0, 1): ``Linear(state_dim, hidden) -> ReLU -> Linear(hidden, hidden) -> ReLU ->

@@ -1,4 +1,4 @@
-"""The ungraded reflection of notebook 05: the student's explanation, shown next to a model answer.
+"""The ungraded reflection of notebook 06 (Exercise 6.2): the student's explanation, shown next to a model answer.
 
 Free text cannot be graded by matching words: a negated answer has all the right
 words, and a right answer in the student's own words may have none of them. So

@@ -1,4 +1,4 @@
-"""Checker of Exercise 5.1 (notebook 05): the multimodality trap in three checkable answers.
+"""Checker of Exercise 6.1 (notebook 06): the multimodality trap in three checkable answers.
 
 (a) what the expert's chunks do from one state at a double pipe: a letter;
 (b) where the chunk of an MSE-trained policy ends there: a height in px;
@@ -168,7 +168,7 @@ def _is_empty(value: Any) -> bool:
 
 @checker("trap_answers", "trap_answers")
 def check_trap_answers(*args: Any) -> str:
-    """Check the three answers of Exercise 5.1: ``check_trap_answers(trap_answers)`` or ``(a, b, c)``.
+    """Check the three answers of Exercise 6.1: ``check_trap_answers(trap_answers)`` or ``(a, b, c)``.
 
     Every answer is read and judged, and every problem is named at once: a format
     to fix ("not attempted yet", no verdict on the idea) and a wrong idea alike.
