@@ -55,6 +55,14 @@ def seed(name: str, value: object, room: int = 0, *, or_none: bool = False) -> i
     return int(value)
 
 
+def seeds_text(seeds: list[int]) -> str:
+    """Training seeds as the command line spells them: ``"3"``, a range ``"0-4"``, or a list ``"0,2,5"``."""
+    seeds = list(seeds)
+    if len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}-{seeds[-1]}"
+    return ",".join(map(str, seeds))
+
+
 def positive_float(name: str, value: object) -> float:
     """``value`` as a float if it is a finite number > 0, else a ValueError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, Real) or not math.isfinite(value) or value <= 0:

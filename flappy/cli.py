@@ -165,13 +165,7 @@ def result_stem(parser: argparse.ArgumentParser, args: argparse.Namespace, label
     replaces a result made with other arguments.
     """
     seeds, defaults = seeds_of(args), parser.parse_args([args.method, "--env", args.env])
-    if len(seeds) == 1:
-        spelled = f"seed{seeds[0]}"
-    elif seeds == list(range(seeds[0], seeds[-1] + 1)):
-        spelled = f"seeds{seeds[0]}-{seeds[-1]}"
-    else:
-        spelled = "seeds" + ",".join(map(str, seeds))
-    stem = f"{label}_{args.env}_{spelled}"
+    stem = f"{label}_{args.env}_seed{'s' if len(seeds) > 1 else ''}{arguments.seeds_text(seeds)}"
     if getattr(args, "demos", None) is not None:  # which class: the folder's name, in characters safe in a file name
         stem += "_demos-" + re.sub(r"[^A-Za-z0-9_.-]+", "-", args.demos.resolve().name)[:60]
     for name, spelling in NAMED_OPTIONS.items():

@@ -156,12 +156,7 @@ class Experiment:
         """The command line that prints this value's numbers over the same seeds, or None if it has no flag."""
         knob = KNOBS[self.knob]
         seeds = list(self.seeds)
-        if len(seeds) == 1:
-            spelled = f"--seed {seeds[0]}"
-        elif seeds == list(range(seeds[0], seeds[-1] + 1)):
-            spelled = f"--seeds {seeds[0]}-{seeds[-1]}"
-        else:
-            spelled = "--seeds " + ",".join(map(str, seeds))
+        spelled = f"--seed{'s' if len(seeds) > 1 else ''} {arguments.seeds_text(seeds)}"
         base = f"python -m flappy {'dagger' if knob.method == 'DAgger' else 'bc'} --env {self.difficulty} {spelled}"
         if knob.flag is None:
             return base if value == EXECUTE_STEPS else None

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -139,3 +140,38 @@ def drag(page, handle, dx: float, pictures: str, watch_s: float, moves: int = 30
         if now != last:
             last, final, after = now, time.monotonic() - let_go, after + 1
     return Drag(round(final, 2), after, last != before, len(seen))
+
+
+def chromium_executable() -> str | None:
+    """The system's Chromium (Debian's ``chromium``), or None."""
+    for candidate in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser")):
+        if candidate and os.path.exists(candidate):
+            return candidate
+    return None
+
+
+def missing(reason: str) -> None:
+    """A browser test without its browser: skipped on a laptop, failed in CI (.ci/run installs chromium)."""
+    import pytest
+
+    if os.environ.get("CI"):
+        pytest.fail(f"CI must run the browser test, but {reason} (.ci/run installs chromium)")
+    pytest.skip(f"{reason}: install chromium (apt-get install chromium) and `pip install playwright`")
+
+
+@contextmanager
+def launched_chromium() -> Iterator[object]:
+    """Playwright driving the system's Chromium, for a browser test's module-scoped fixture."""
+    executable = chromium_executable()
+    if executable is None:
+        missing("no chromium executable was found")
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        missing("the playwright package is not installed")
+    with sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+        try:
+            yield chromium
+        finally:
+            chromium.close()

@@ -12,13 +12,11 @@ skipped without them on a laptop, failed in CI. Nothing is timed: every wait has
 timeout that names the step (the pace is benchmarks/bench_fly.py's).
 """
 
-import os
 import re
-import shutil
 from pathlib import Path
 
 import pytest
-from live_lab import APP_READY, CHROMIUM_ARGS, KERNEL_IDLE, SHOWN, running_lab, stop_kernels
+from live_lab import APP_READY, KERNEL_IDLE, SHOWN, launched_chromium, running_lab, stop_kernels
 
 import flappy as fb
 
@@ -33,32 +31,10 @@ STEP_MS = 60_000  # a step of the page (a click, a reply): milliseconds on a qui
 FLIGHT_MS = 600_000  # a whole flight: about 300 steps, at 10-30 a second (a flight of 1000 steps is 35-100 s)
 
 
-def _chromium():
-    for candidate in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser")):
-        if candidate and os.path.exists(candidate):
-            return candidate
-    return None
-
-
-def _missing(reason):
-    if os.environ.get("CI"):
-        pytest.fail(f"CI must run the browser test, but {reason} (.ci/run installs chromium)")
-    pytest.skip(f"{reason}: install chromium (apt-get install chromium) and `pip install playwright`")
-
-
 @pytest.fixture(scope="module")
 def browser():
-    executable = _chromium()
-    if executable is None:
-        _missing("no chromium executable was found")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        _missing("the playwright package is not installed")
-    with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+    with launched_chromium() as chromium:
         yield chromium
-        chromium.close()
 
 
 @pytest.fixture(scope="module")

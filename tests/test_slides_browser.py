@@ -13,11 +13,9 @@ Run it alone with ``pytest tests/test_slides_browser.py`` or ``pytest -m browser
 """
 
 import json
-import os
-import shutil
 
 import pytest
-from live_lab import APP_READY, CHROMIUM_ARGS, KERNEL_IDLE, SHOWN, drag, running_lab, stop_kernels
+from live_lab import APP_READY, KERNEL_IDLE, SHOWN, drag, launched_chromium, running_lab, stop_kernels
 
 from flappy import slides
 
@@ -49,19 +47,6 @@ MEASURE_ALL = """async (stacks) => {
 }"""
 
 
-def _chromium():
-    for candidate in ("/usr/bin/chromium", shutil.which("chromium"), shutil.which("chromium-browser")):
-        if candidate and os.path.exists(candidate):
-            return candidate
-    return None
-
-
-def _missing(reason):
-    if os.environ.get("CI"):
-        pytest.fail(f"CI must run the browser test, but {reason} (.ci/run installs chromium)")
-    pytest.skip(f"{reason}: install chromium (apt-get install chromium) and `pip install playwright`")
-
-
 # A deck opens and lays out in 1-2 s on a quiet 2-core machine and under 10 s on a busy one (a deck's whole
 # test: 5-10 s); Playwright's own default for one step is 30 s.
 PAGE_TIMEOUT_MS = 120_000
@@ -69,17 +54,8 @@ PAGE_TIMEOUT_MS = 120_000
 
 @pytest.fixture(scope="module")
 def browser():
-    executable = _chromium()
-    if executable is None:
-        _missing("no chromium executable was found")
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        _missing("the playwright package is not installed")
-    with sync_playwright() as p:
-        chromium = p.chromium.launch(executable_path=executable, args=CHROMIUM_ARGS)
+    with launched_chromium() as chromium:
         yield chromium
-        chromium.close()
 
 
 @pytest.fixture(scope="module")
