@@ -48,6 +48,11 @@ class Class:
     skipped: list[Flight]
     chunk: int = ACTION_CHUNK
 
+    @property
+    def episodes(self) -> list:
+        """The flights' replayed :class:`~flappy.rollout.Episode` records, in file order (as ``Demos.episodes``)."""
+        return [f.episode for f in self.flights]
+
     def gap_counts(self) -> list[dict]:
         """At each double pipe any flight passed: how many flights took the upper and the lower opening.
 

@@ -252,16 +252,15 @@ def run(knob: str, values: Sequence, difficulty: str = "hard", seeds: Sequence[i
 
 # Exercise 7.2: the student's 2-3 sentences, shown next to the run and a model answer, with no verdict (as 6.2).
 MODEL_ANSWER = (
-    "More demonstrations do not get BC past the trap: at 5, 10 and 20 demo episodes the mean over five seeds stays "
-    "below 450 of 1000 steps, and 20 do worse than 10 by more than the spread. The demos stay bimodal at every "
-    "double pipe, so MSE still fits the wall between the openings; with 20 episodes most crashes leave the wall "
-    "instead: the tighter fit drifts off the midpoint during the long hover, where the expert never flew, and "
-    "misses both openings."
+    "More demos do not get BC past the trap: at 5, 10 and 20 episodes the mean over seeds stays below 450 steps, "
+    "and 20 is worse than 10 by more than the spread. The demos stay bimodal at every double pipe, so MSE still "
+    "fits the wall; with 20 episodes most crashes leave it: the tighter fit drifts off the midpoint in the long "
+    "hover and misses both openings."
 )
 REFLECTION_IDEAS = (
-    "what the figure shows, against the seeds' spread",
-    "why, by a mechanism of the series (MSE's mean of two openings, drift, the relabeller)",
-    "one number of your table as evidence",
+    "what the figure shows, against the spread",
+    "why (a mechanism: MSE's mean, drift, the relabeller)",
+    "a number as evidence",
 )
 
 
@@ -274,17 +273,17 @@ class Reflection:
 
     def _parts(self) -> tuple[str, str, str]:
         run = self.experiment
-        measured = "; ".join(f"{v}: {m:.0f} ± {s:.0f} ({w} of {c} crashes in the wall)" for v, m, s, w, c in zip(
+        measured = "; ".join(f"{v}: {m:.0f} ± {s:.0f}, {w}/{c} in the wall" for v, m, s, w, c in zip(
             run.values, run.mean, run.std, run.crashes("between_gaps"), run.crashes()))
         default = (run.knob, run.values) == DEFAULT and run.difficulty == "hard"
         model = "A model answer" + ("" if default else f" for the default run ({DEFAULT[0]} {list(DEFAULT[1])})")
-        ideas = "; ".join(f"({i}) {idea}" for i, idea in enumerate(REFLECTION_IDEAS, 1))
+        ideas = ", ".join(f"({i}) {idea}" for i, idea in enumerate(REFLECTION_IDEAS, 1))
         return f"Your run ({run.knob}, {run.difficulty}): {measured}.", model, ideas
 
     def __str__(self) -> str:
         measured, model, ideas = self._parts()
         return (f"reflection (not graded). Yours: \"{self.text}\" {measured} {model}: \"{MODEL_ANSWER}\" "
-                f"Compare: does yours say {ideas}? If one is missing, add it in your own words.")
+                f"Does yours say {ideas}? Add what is missing, in your own words.")
 
     def __repr__(self) -> str:
         return str(self)
@@ -293,7 +292,7 @@ class Reflection:
         measured, model, ideas = self._parts()
         quoted = "\n".join(f"> {line}" if line else ">" for line in self.text.splitlines())
         return (f"\U0001f4dd **reflection (not graded).** Yours:\n\n{quoted}\n\n{measured}\n\n{model}:\n\n"
-                f"> {MODEL_ANSWER}\n\nCompare: does yours say {ideas}? If one is missing, add it in your own words.")
+                f"> {MODEL_ANSWER}\n\nDoes yours say {ideas}? Add what is missing, in your own words.")
 
 
 def reflect(text: object, experiment: Experiment) -> Reflection | checks.CheckResult:

@@ -121,7 +121,7 @@ def test_the_reflection_is_shown_beside_the_run_and_a_model_answer_with_no_verdi
     shown = experiment.reflect("More episodes do not help: the wall stays.", run)
     text = str(shown)
     assert text.startswith("reflection (not graded). Yours: \"More episodes do not help: the wall stays.\"")
-    assert "5: 388 ± 0 (6 of 8 crashes in the wall)" in text and "A model answer for the default run" in text
+    assert "5: 388 ± 0, 6/8 in the wall" in text and "A model answer for the default run" in text
     assert experiment.MODEL_ANSWER in shown._repr_markdown_()
     default = made("episodes", {v: [400] * 2 for v in experiment.DEFAULT[1]})
     assert "A model answer:" in str(experiment.reflect("More episodes do not help at all.", default))
