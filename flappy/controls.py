@@ -38,7 +38,7 @@ import numpy as np
 from flappy import classroom, crashes, files
 from flappy.chunking import ACTION_CHUNK
 from flappy.dagger import dagger
-from flappy.data import demos_from_episodes, run_expert
+from flappy.data import Demos, demos_from_episodes, run_expert
 from flappy.evaluate import EVAL_EPISODES, EVAL_SEED, EvalResult, evaluate
 from flappy.expert import DeterministicExpert, Expert
 from flappy.losses import mse_loss
@@ -157,14 +157,16 @@ def methods_control(seed: int) -> dict:
 
 
 @functools.cache
-def _example_classes() -> dict[str, Path]:
-    return classroom.example_classes(Path(tempfile.mkdtemp(prefix="flappy-classes-")))
+def _example_demos() -> dict[str, Demos]:
+    """The scripted classes' flights, flown, saved, read back and windowed once for every seed of the control."""
+    folders = classroom.example_classes(Path(tempfile.mkdtemp(prefix="flappy-classes-")))
+    return {label: classroom.to_demos(classroom.load_folder(folder)) for label, folder in folders.items()}
 
 
 def classes_control(seed: int) -> dict:
     rows = {}
-    for label, folder in _example_classes().items():
-        run = bc_recipe("hard", demos=classroom.to_demos(classroom.load_folder(folder)), seed=seed, eval_episodes=None)
+    for label, demos in _example_demos().items():
+        run = bc_recipe("hard", demos=demos, seed=seed, eval_episodes=None)
         rows[f"hard, class {label.replace(' flights', '')}"] = scored(run.policy, "hard")
     return rows
 

@@ -4,8 +4,8 @@ Called as ``fb.widgets.fly()``. One physics: the front end (``flappy/fly.js``, a
 `anywidget <https://anywidget.dev>`_) runs the clock and draws, and this kernel's
 :class:`~flappy.env.FlappyBirdEnv` steps the flight. About 30 times a second the
 front end sends the pilot's target height (the pointer's height over the picture,
-0 is the top; Up/Down or W/S move it by ``KEY_STEP``), unless the reply to the last
-step has not come yet (a tick is then skipped, never queued); :meth:`Game.step`
+0 is the top; Up/Down or W/S move it by ``KEY_STEP``), unless two steps are already
+out unanswered (a tick is then skipped, never queued); :meth:`Game.step`
 steps the env with it, records it, and replies with what to draw. A finished
 flight is kept in :attr:`Game.flights` and, given a ``folder``, saved with
 :func:`flappy.flights.save`, which replays the targets in the env before writing.
@@ -82,7 +82,7 @@ class Game:
         self.difficulty = ph.check_difficulty(difficulty)
         self.seed = arguments.seed("seed", seed)
         self.folder = None if folder is None else Path(folder)
-        self.env = FlappyBirdEnv(self.difficulty, render_mode="rgb_array")
+        self.env = FlappyBirdEnv(self.difficulty)
         self.flights: list[Finished] = []
         self.targets: list[float] = []
         self.running, self.status, self.driver = False, "", ""
@@ -139,10 +139,6 @@ class Game:
     def close(self) -> None:
         """Drop a flight in progress: nothing is kept, nothing is written."""
         self.running, self.targets = False, []
-
-    def picture(self) -> np.ndarray:
-        """``(448, 800, 3)`` uint8: the env's own frame of the scene now (the start frame before any flight)."""
-        return self.env.render()
 
     def _finish(self, cause: str | None) -> None:
         seed, length = self.next_seed, len(self.targets)
