@@ -45,8 +45,10 @@ ALL_RAN = ("(() => { const nb = jupyterapp.shell.currentWidget.content;"
            " return nb.widgets.filter(c => c.model.type === 'code').every(c => c.model.executionCount !== null); })()")
 CELLS = "jupyterapp.shell.currentWidget.content.widgets.length"
 WIDGET = "application/vnd.jupyter.widget-view+json"
+# a live widget's picture: an ipywidgets Image (the demos), or the game's canvas (fb.widgets.fly)
+LIVE = ".widget-image, .flappy-fly-canvas"
 WIDGET_CELLS = (f"() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flatMap((c, i) =>"
-                f" c.matches('{ON_SCREEN}') && c.querySelector('.widget-image') ? [i] : [])")
+                f" c.matches('{ON_SCREEN}') && c.querySelector('{LIVE}') ? [i] : [])")
 
 
 def present(browser, url: str, path: Path, notes: bool = False) -> dict:
