@@ -6,8 +6,8 @@ thing changed, trained on every seed of :data:`SEEDS` and evaluated with the
 protocol (50 episodes from seed 1000). Computing them all takes minutes, so
 ``python -m flappy.controls`` (``make controls``) writes them once into
 ``measurements/controls.json``, the notebooks read that file
-(:func:`load`, :func:`table`), and ``python -m flappy.controls --check``
-retrains the cheapest control on seed 0 and fails if the file disagrees.
+(:func:`load`, :func:`table`); ``python -m flappy.controls --check [NAME ...]`` recomputes seed 0
+of every control (or of those named) and fails if the file disagrees, naming the rows (CHECK_COST).
 
 | control | what changes | read in notebook |
 |---|---|---|
@@ -19,6 +19,8 @@ retrains the cheapest control on seed 0 and fails if the file disagrees.
 | ``dagger`` | DAgger's relabeller, and whether the demos' own labels are kept | 07 |
 | ``methods`` | every method's recipe on both modes (the README's results table) | 07 |
 | ``classes`` | BC on scripted classes' flights: agreed on one gap, split between them, each with bad flights | 06 |
+| ``trap_anatomy`` | nothing: the recipe's trap measured (:mod:`flappy.measures`, :func:`trap_anatomy_table`) | 06 |
+| ``course_recipe`` | the lecture course's ``main.py``: 500 demo episodes, 100 epochs of batch 2048 | 06 |
 """
 
 from __future__ import annotations
@@ -35,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flappy import classroom, crashes, files
+from flappy import classroom, crashes, files, measures
 from flappy.chunking import ACTION_CHUNK
 from flappy.dagger import dagger
 from flappy.data import Demos, demos_from_episodes, run_expert
@@ -171,6 +173,22 @@ def classes_control(seed: int) -> dict:
     return rows
 
 
+def trap_anatomy_control(seed: int) -> dict:
+    """Notebook 06's seed-0 facts on one seed (:func:`flappy.measures.trap_anatomy`), from the policies of the
+    ``execute`` control's "hard, execute 10 of 20" and the ``data`` control's "hard, 50 episodes" (kept to show it)."""
+    hard = bc_recipe("hard", seed=seed, record=True)
+    more = bc_recipe("hard", demo_episodes=50, seed=seed, record=True)
+    one_answer = bc("hard", seed, expert=DeterministicExpert("hard"))
+    easy = bc_recipe("easy", seed=seed, eval_episodes=None)
+    return {"hard, BC recipe": summary(hard.result), "hard, 50 episodes": summary(more.result),
+            **measures.trap_anatomy(hard, easy, more, one_answer)}
+
+
+def course_recipe_control(seed: int) -> dict:
+    policy = bc("hard", seed, episodes=500, epochs=100, batch_size=2048)  # the lecture course's main.py
+    return {"hard, course recipe (500 episodes, 100 epochs of batch 2048)": scored(policy, "hard")}
+
+
 CONTROLS: dict[str, Callable[[int], dict]] = {
     "execute": execute_control,
     "chunk": chunk_control,
@@ -180,6 +198,8 @@ CONTROLS: dict[str, Callable[[int], dict]] = {
     "dagger": dagger_control,
     "methods": methods_control,
     "classes": classes_control,
+    "trap_anatomy": trap_anatomy_control,
+    "course_recipe": course_recipe_control,
 }
 
 
@@ -217,7 +237,7 @@ def where_share(runs: list[dict], where: str) -> tuple[int, int]:
 def table(name: str, only: str = "") -> str:
     """Control ``name`` as a small text table, one line per row whose label contains ``only``: the mean
     over seeds ± their std, each seed's mean, and the crashes over all seeds, in the wall and elsewhere."""
-    picked = {row: runs for row, runs in rows(name).items() if only in row}
+    picked = {row: runs for row, runs in rows(name).items() if only in row and isinstance(runs[0], dict)}
     width = max(len(row) for row in picked)
     lines = [f"{'seeds ' + ', '.join(map(str, SEEDS)):<{width}}  {'mean ± std':<10}   {'each seed':<24}   "
              "crashes (wall)"]
@@ -245,25 +265,45 @@ def sites_text(name: str, row: str, width: int = 86) -> str:
     return textwrap.fill(f"{row}: {words}", width, subsequent_indent="    ")
 
 
+def trap_anatomy_table(only: str = "") -> str:
+    """The ``trap_anatomy`` control as a text table: one line per seed, then the mean, min and max over seeds,
+    one column per :data:`flappy.measures.TRAP_COLUMNS` entry whose name contains ``only`` (``"BC"``, ``"loss"``)."""
+    return measures.seeds_table({short: rows("trap_anatomy")[row] for short, row in measures.TRAP_COLUMNS.items()
+                                 if only in short}, SEEDS)
+
+
+def check(names: list[str]) -> int:
+    """Recompute seed 0 of each named control, print its verdict and seconds, return 1 if any differs from the file.
+    Exact, as the file was computed on this machine with torch on one thread (:mod:`flappy.cpu`): the same bits."""
+    stored = json.loads(PATH.read_text(encoding="utf-8"))["controls"] if PATH.exists() else {}
+    stale = []
+    for name in names:
+        start = time.perf_counter()
+        fresh = json.loads(json.dumps(measure(name, seeds=SEEDS[:1])))  # as the file holds it: lists, str keys
+        kept = {row: runs[:1] for row, runs in stored.get(name, {}).items()}
+        bad = [row for row in [*fresh, *(r for r in kept if r not in fresh)] if fresh.get(row) != kept.get(row)]
+        verdict = "matches" if not bad else f"differs at rows {bad}" if name in stored else "is not in the file"
+        print(f"{name}: {verdict} ({time.perf_counter() - start:.0f} s)", flush=True)
+        stale += [name] if bad else []
+    if stale:
+        print(f"{PATH} is stale for {', '.join(stale)}: run `make controls` "
+              f"(or `python -m flappy.controls {' '.join(stale)}`)", file=sys.stderr)
+        return 1
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m flappy.controls", description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", metavar="NAME",
                         help=f"controls to recompute (default all): {', '.join(CONTROLS)}")
-    parser.add_argument("--check", action="store_true",
-                        help="retrain the 'execute' control on seed 0 and fail if the committed file disagrees")
+    parser.add_argument("--check", action="store_true", help="recompute seed 0 of the named controls (default "
+                        "all) and fail if the committed file disagrees")
     args = parser.parse_args(argv)
     unknown = [name for name in args.names if name not in CONTROLS]
     if unknown:
         parser.error(f"unknown control {unknown[0]!r}; choose from {', '.join(CONTROLS)}")
     if args.check:
-        fresh = measure("execute", seeds=(0,))
-        stored = {row: runs[:1] for row, runs in rows("execute").items()}
-        if fresh != stored:
-            bad = [row for row in fresh if fresh[row] != stored.get(row)]
-            print(f"{PATH} is stale: 'execute' on seed 0 differs at {bad}; run `make controls`", file=sys.stderr)
-            return 1
-        print(f"{PATH.name}: 'execute' on seed 0 matches the committed file")
-        return 0
+        return check(args.names or list(CONTROLS))
     data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {"controls": {}}
     data.update(seeds=list(SEEDS), eval={"episodes": EVAL_EPISODES, "seed": EVAL_SEED},
                 command="python -m flappy.controls")

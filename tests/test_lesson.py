@@ -57,9 +57,9 @@ def test_both_failure_modes_are_in_the_runs():
     assert (means("unimodal", "hard, unimodal demos (always the upper gap)") >= 950).all()
 
 
-@pytest.mark.slow
+@pytest.mark.slow  # every control: tests/test_controls.py
 def test_the_committed_controls_are_current(capsys):
-    assert controls.main(["--check"]) == 0, capsys.readouterr().err
+    assert controls.main(["--check", "execute"]) == 0, capsys.readouterr().out
 
 
 @pytest.mark.slow  # trains the BC recipe twice
