@@ -2,10 +2,13 @@
 
 ``python -m flappy.figures --check`` draws them again into a temporary folder
 and fails, naming the figure, when a committed PNG is missing, extra, or looks
-different. Pictures are compared as decoded pixels with a small tolerance on
-the mean absolute difference (:data:`TOLERANCE`, and a larger one for figures of
-a trained policy), so the float rounding of another CPU, which can move a
-trained policy's curves by a pixel, passes while a changed figure fails.
+different. Pictures are compared as decoded pixels (:func:`difference`): a pixel
+has changed when no pixel within :data:`SHIFT_PX` of it in the other picture is
+within :data:`PIXEL_LEVEL` of its colour, and a figure passes while at most
+:data:`TOLERANCE` pixels changed (:data:`TRAINED_TOLERANCE` for figures of a
+trained policy). So the float rounding of another CPU, which can move a trained
+policy's curves by a pixel or two, passes, while a lost title, legend or label,
+a changed number or a changed curve fails.
 
 Everything is trained once per run, at seed 0: BC with :func:`flappy.recipes.bc_recipe`,
 flow matching with :func:`flappy.recipes.flow_recipe` and DAgger from that BC
@@ -43,14 +46,18 @@ from flappy.recipes import Run, bc_recipe, flow_recipe
 
 FIGURES_DIR = Path(__file__).resolve().parent.parent / "figures"
 DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
-# Mean |difference| per RGB channel, in 0..255 levels. Figures of the env, the expert and the maths are
-# drawn from float64 numpy and come out identical; a figure of a trained policy moves with torch's float
-# rounding: under ATEN_CPU_CAPABILITY=default the hero figure's 50 BC curves shift by a pixel or two,
-# a difference of 1.6, and DAgger's seed-0 deterministic run (drawn here until its rounds came from the
-# five seeds' measurements) reached 1000 a round later, 2.6. Swapping the hero for its expert-only sibling
-# is a difference of 18.
-TOLERANCE = 0.25
-TRAINED_TOLERANCE = 3.0
+# A pixel counts as changed when it is more than PIXEL_LEVEL (of 0..255, in its most changed RGB channel) away from
+# every pixel within SHIFT_PX of it in the other picture, either way round: a curve moved by a pixel or two is
+# not a change, a glyph that went missing is. Figures of the env, the expert and the maths are drawn from float64
+# numpy and come out identical; a figure of a trained policy moves with torch's float rounding (under
+# ATEN_CPU_CAPABILITY=default the hero figure's 50 BC curves shift by a pixel or two). Measured on
+# bc_hits_the_wall.png: its title painted white changes 4,669 pixels, its legend 8,444, one glyph about a hundred;
+# its axes' interior moved by 1 or 2 px changes none (the old mean |difference| rule, 3.0, let the lost title,
+# 2.33, through).
+SHIFT_PX = 2
+PIXEL_LEVEL = 64
+TOLERANCE = 20  # changed pixels
+TRAINED_TOLERANCE = 400  # changed pixels, under a tenth of the smallest lost title or legend
 
 
 @cache
@@ -180,8 +187,8 @@ FIGURES: dict[str, tuple[Callable[[Figure], None], tuple[float, float], bool]] =
 }
 
 
-def tolerance(name: str) -> float:
-    """The largest mean |difference| that figure ``name`` may show and still pass the check."""
+def tolerance(name: str) -> int:
+    """The most changed pixels (:func:`difference`) that figure ``name`` may show and still pass the check."""
     return TRAINED_TOLERANCE if FIGURES[name][2] else TOLERANCE
 
 
@@ -214,10 +221,29 @@ def write_all(folder: Path = FIGURES_DIR) -> list[Path]:
 
 
 def difference(a: Path, b: Path) -> float:
-    """Mean absolute difference of two PNGs' RGB pixels, in 0..255 levels; inf if their sizes differ."""
+    """How many pixels of two PNGs changed beyond a shift of :data:`SHIFT_PX`; inf if their sizes differ.
+
+    A pixel has changed when it differs by more than :data:`PIXEL_LEVEL` (of 0..255, in its most changed
+    RGB channel) from every pixel within ``SHIFT_PX`` rows and columns of it in the other picture, in
+    either direction (a glyph erased from ``b`` is caught from ``a``'s side, a glyph added from ``b``'s).
+    """
     x = np.asarray(Image.open(a).convert("RGB"), dtype=np.int16)
     y = np.asarray(Image.open(b).convert("RGB"), dtype=np.int16)
-    return float(np.mean(np.abs(x - y))) if x.shape == y.shape else float("inf")
+    if x.shape != y.shape:
+        return float("inf")
+    return float(max(_unmatched(x, y), _unmatched(y, x)))
+
+
+def _unmatched(x: np.ndarray, y: np.ndarray) -> int:
+    """Pixels of ``x (H, W, 3)`` with no pixel of ``y`` within SHIFT_PX of them and PIXEL_LEVEL of their colour."""
+    rows, cols = np.nonzero(np.abs(x - y).max(axis=2) > PIXEL_LEVEL)  # only these can have changed
+    height, width, _ = y.shape
+    unmatched = np.ones(len(rows), dtype=bool)
+    for dy in range(-SHIFT_PX, SHIFT_PX + 1):
+        for dx in range(-SHIFT_PX, SHIFT_PX + 1):
+            near = y[np.clip(rows + dy, 0, height - 1), np.clip(cols + dx, 0, width - 1)]  # (n, 3)
+            unmatched &= np.abs(x[rows, cols] - near).max(axis=1) > PIXEL_LEVEL
+    return int(unmatched.sum())
 
 
 def check(folder: Path = FIGURES_DIR, tolerance_of: Callable[[str], float] = tolerance) -> list[str]:
@@ -234,7 +260,7 @@ def check(folder: Path = FIGURES_DIR, tolerance_of: Callable[[str], float] = tol
             diff, allowed = difference(path, folder / path.name), tolerance_of(path.stem)
             if diff > allowed:
                 problems.append(
-                    f"figures/{path.name} differs from the code's drawing (mean |difference| {diff:.2f} > "
+                    f"figures/{path.name} differs from the code's drawing ({diff:.0f} pixels changed > "
                     f"{allowed}): run python -m flappy.figures and commit it"
                 )
     return problems

@@ -61,6 +61,50 @@ def test_difference_tolerates_a_few_moved_pixels_but_not_a_resized_figure(tmp_pa
     assert figures.difference(tmp_path / "a.png", tmp_path / "c.png") == float("inf")
 
 
+def _hero_and_its_boxes():
+    """The committed headline figure's pixels, and its title band, legend box and stage interior (rows, columns).
+
+    The stage sits :data:`flappy.plots.passages.STAGE_MARGINS` inches from the figure's edges, its legend right
+    of it, its title above the pipes' names."""
+    from flappy.plots.passages import STAGE_MARGINS
+
+    pixels = np.asarray(Image.open(figures.FIGURES_DIR / "bc_hits_the_wall.png").convert("RGB")).copy()
+    height, width, _ = pixels.shape
+    left, bottom, right, top = (round(m * figures.DPI) for m in STAGE_MARGINS)
+    title = (slice(0, top - 30), slice(0, width))  # above the pipes' names
+    legend = (slice(top, (top + height - bottom) // 2), slice(width - right, width))
+    interior = (slice(top + 3, height - bottom - 3), slice(left + 3, width - right - 3))
+    for rows, cols in (title, legend):
+        assert (pixels[rows, cols] < 128).any(), "nothing drawn there: the boxes no longer fit the figure"
+    return pixels, title, legend, interior
+
+
+@pytest.mark.parametrize("erased", ["title", "legend"])
+def test_a_lost_title_or_legend_fails_even_a_trained_figure(tmp_path, erased):
+    """Paint the headline figure's title band or legend box white: more pixels changed than any figure may show."""
+    pixels, title, legend, _ = _hero_and_its_boxes()
+    lost = pixels.copy()
+    lost[title if erased == "title" else legend] = 255
+    Image.fromarray(lost).save(tmp_path / "lost.png")
+    diff = figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png", tmp_path / "lost.png")
+    assert diff > figures.tolerance("bc_hits_the_wall") == figures.TRAINED_TOLERANCE, diff
+
+
+@pytest.mark.parametrize("shift", [(0, 1), (1, 0), (1, 2)])
+def test_curves_moved_by_a_pixel_or_two_pass(tmp_path, shift):
+    """Another CPU's float rounding moves a trained policy's curves by a pixel or two: the stage's interior
+    shifted by ``(rows, columns)`` changes no pixel."""
+    pixels, _, _, (rows, cols) = _hero_and_its_boxes()
+    moved = pixels.copy()
+    dy, dx = shift
+    moved[rows.start + dy : rows.stop, cols.start + dx : cols.stop] = pixels[rows.start : rows.stop - dy,
+                                                                             cols.start : cols.stop - dx]
+    Image.fromarray(moved).save(tmp_path / "moved.png")
+    assert figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png", tmp_path / "moved.png") == 0
+    assert figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png",
+                              figures.FIGURES_DIR / "bc_hits_the_wall.png") == 0
+
+
 def test_the_command_line_writes_into_another_folder(tmp_path, one_figure):
     assert figures.main(["--out", str(tmp_path)]) == 0
     assert [p.name for p in tmp_path.iterdir()] == ["pd_response.png"]
@@ -91,7 +135,8 @@ def tiny_runs():
 
 @pytest.mark.slow  # its fixture trains the figures' policies (measured with --durations on a busy 2-core machine)
 def test_every_figure_is_legible_on_a_slide(tiny_runs, monkeypatch):
-    """Each figure of figures/, drawn at its size under the slide style: text >= 14 pt, main curves >= 2 pt."""
+    """Each figure of figures/, drawn at its size under the slide style: every text (titles, labels, tick labels,
+    legends) >= 18 px as shown on a 1280x720 slide, main curves >= 2 pt."""
     import matplotlib.pyplot as plt
     from plot_checks import assert_legible
 
