@@ -1,10 +1,12 @@
 """What every test of a plot function checks: it draws on the Axes it is given, or makes one; it reads on a slide."""
 
+import re
+
 import matplotlib.pyplot as plt
 from matplotlib.axes import Axes
 from matplotlib.text import Text
 
-from flappy.plots.base import MIN_FONT_PT, MIN_LINE_PT, SLIDE_DPI, SLIDE_FIGSIZE
+from flappy.plots.base import MIN_LINE_PT, MIN_TEXT_PX, SLIDE_DPI, SLIDE_FIGSIZE, shown_px
 
 
 def draws_on_given_axes(draw) -> Axes:
@@ -26,11 +28,35 @@ def title_of(ax: Axes) -> str:
     return " ".join(text.split())
 
 
-def small_texts(fig, smallest: float = MIN_FONT_PT) -> list[str]:
-    """Every visible, non-empty text of ``fig`` (drawn first, so that the ticks exist) under ``smallest`` pt."""
+def small_texts(fig, smallest: float = MIN_TEXT_PX) -> list[str]:
+    """Every visible, non-empty text of ``fig`` (drawn first, so that the ticks exist) under ``smallest`` px
+    as shown on a 1280x720 slide (:func:`flappy.plots.base.shown_px`): titles, labels, tick labels, legends."""
     fig.canvas.draw()
-    return [f"{t.get_text()!r} at {t.get_fontsize():g} pt" for t in fig.findobj(Text)
-            if t.get_visible() and t.get_text().strip() and t.get_fontsize() < smallest]
+    return [f"{t.get_text()!r} at {t.get_fontsize():g} pt, {shown_px(t.get_fontsize(), fig):.1f} px on the slide"
+            for t in fig.findobj(Text)
+            if t.get_visible() and t.get_text().strip() and shown_px(t.get_fontsize(), fig) < smallest]
+
+
+def smallest_text_px(fig) -> float:
+    """The smallest visible text of ``fig`` as shown on a 1280x720 slide, px."""
+    fig.canvas.draw()
+    return min(shown_px(t.get_fontsize(), fig) for t in fig.findobj(Text) if t.get_visible() and t.get_text().strip())
+
+
+CODE_NAME = re.compile(r"\b[a-z]+_[a-z0-9_]+\b")  # an identifier such as between_gaps or dist_to_pipe
+
+
+def code_names(fig) -> list[str]:
+    """Every visible text of ``fig`` that shows a code name instead of plain words."""
+    fig.canvas.draw()
+    return [t.get_text() for t in fig.findobj(Text) if t.get_visible() and CODE_NAME.search(t.get_text())]
+
+
+def lower_case_captions(fig) -> list[str]:
+    """Every title of ``fig`` (the figure's and its Axes', at any place) that starts with a lower-case letter."""
+    titles = [fig._suptitle] if fig._suptitle is not None else []
+    titles += [getattr(ax, name) for ax in fig.axes for name in ("title", "_left_title", "_right_title")]
+    return [t.get_text() for t in titles if t.get_text().strip() and t.get_text().lstrip()[0].islower()]
 
 
 def thin_curves(fig, thinnest: float = MIN_LINE_PT) -> list[str]:
@@ -41,8 +67,11 @@ def thin_curves(fig, thinnest: float = MIN_LINE_PT) -> list[str]:
 
 
 def assert_legible(fig, name: str) -> None:
-    """No text under 14 pt, no main curve under 2 pt, and small enough for a 1280x720 slide at SLIDE_DPI."""
+    """No text under 18 px on the slide, no code name, titles in upper case, no main curve under 2 pt, and
+    small enough for a 1280x720 slide."""
     assert not small_texts(fig), f"{name}: text too small for the back row: {small_texts(fig)}"
+    assert not code_names(fig), f"{name}: code names on a slide, say them in words: {code_names(fig)}"
+    assert not lower_case_captions(fig), f"{name}: a caption starts in lower case: {lower_case_captions(fig)}"
     assert not thin_curves(fig), f"{name}: curves too thin for a projector: {thin_curves(fig)}"
     width, height = fig.get_size_inches()
     assert width <= SLIDE_FIGSIZE[0] and height <= SLIDE_FIGSIZE[1], f"{name}: {width} x {height} in overflows a slide"

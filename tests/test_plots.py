@@ -362,7 +362,8 @@ def test_mse_vs_l1_title_is_true_at_every_slider_state(weight):
 
 
 def test_every_plot_function_is_legible_at_its_own_size_on_a_slide(hard):
-    """Under the slide style, each plot function's own figure: no text under 14 pt, no main curve under 2 pt."""
+    """Under the slide style, each plot function's own figure: no text under 18 px as shown on a 1280x720 slide
+    (:func:`flappy.plots.base.shown_px`; legends and tick labels included), no main curve under 2 pt."""
     demos, policy, history, result = hard
     bc, expert = result.episodes[0], demos.episodes[0]
     draws = {
@@ -384,6 +385,28 @@ def test_every_plot_function_is_legible_at_its_own_size_on_a_slide(hard):
         for name, draw in draws.items():
             assert_legible(draw().figure, name)
             plt.close("all")
+
+
+def test_the_legibility_check_fails_small_text_a_shrunk_figure_and_code_names():
+    """The check is real: text under 18 px as shown on the slide fails it, in a legend too, and so does 14 pt
+    text in a figure so wide that the slide shrinks it; so do a code name and a lower-case title."""
+    from plot_checks import code_names, lower_case_captions, small_texts, smallest_text_px
+
+    with plt.rc_context(base.SLIDE_STYLE):
+        fig, ax = plt.subplots(figsize=(10.0, 4.4))
+        ax.plot([0, 1], [0, 1], label="a curve")
+        ax.set_title("Fine")
+        assert small_texts(fig) == [] and smallest_text_px(fig) == pytest.approx(14 * 100 / 72)
+        ax.legend(fontsize=12)  # 16.7 px
+        assert [t.split(" at ")[0] for t in small_texts(fig)] == ["'a curve'"]
+        ax.set_title("in the between_gaps")
+        assert code_names(fig) == ["in the between_gaps"] and lower_case_captions(fig) == ["in the between_gaps"]
+        plt.close(fig)
+        wide, _ = plt.subplots(figsize=(14.0, 4.4))  # 1400 px, shown 1200 px wide: 14 pt is 16.7 px there
+        wide.axes[0].set_title("Wide")
+        assert base.shown_px(14, wide) == pytest.approx(14 * 100 / 72 * 1200 / 1400)
+        assert small_texts(wide) and all(" at 14 pt" in t for t in small_texts(wide))  # the tick labels
+        plt.close(wide)
 
 
 def test_the_widgets_are_drawn_in_the_slide_style_at_a_slide_size(hard):

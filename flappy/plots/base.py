@@ -14,10 +14,17 @@ calls ``plt.show()`` or writes a file.
 Slides: every picture is made to be read from the back row of a 1280x720
 projector. :data:`SLIDE_STYLE` (used by :func:`use_slide_style`, by
 :mod:`flappy.figures` and by :mod:`flappy.widgets`) draws at :data:`SLIDE_DPI`,
-with no text under :data:`MIN_FONT_PT` points and curves of at least
-:data:`MIN_LINE_PT`; a figure is at most :data:`SLIDE_FIGSIZE` inches, so that
-shown one to one (one inch = ``SLIDE_DPI`` px) it fits the slide. Colours are
-the Okabe-Ito palette, which survives a projector and colour-blind viewers.
+with curves of at least :data:`MIN_LINE_PT`, and with no text, legends and
+tick labels included, under :data:`MIN_TEXT_PX` pixels *as shown on the
+slide* (:func:`shown_px`). The rule: text of ``F`` points in a figure drawn at
+``D`` dpi is ``F * D / 72`` px in its PNG; the deck shows a PNG one to one up
+to :data:`SLIDE_WIDTH_PX` wide (its ``max-width: 100%`` in a 1280 px slide,
+less the margins) and scales a wider one down to that width, so it is shown
+at ``F * D / 72 * min(1, SLIDE_WIDTH_PX / (width_in * D))`` px. A figure is at
+most :data:`SLIDE_FIGSIZE` inches, so that shown one to one (one inch =
+``SLIDE_DPI`` px) it fits the slide; there the slide style's smallest text,
+:data:`MIN_FONT_PT` = 14 pt, is 19.4 px. Colours are the Okabe-Ito palette,
+which survives a projector and colour-blind viewers.
 """
 
 from __future__ import annotations
@@ -47,7 +54,9 @@ ALT_COLOR = OKABE_ITO["reddish purple"]  # BC's every other plan, where successi
 WALL_COLOR = "0.35"  # the wall between a double pipe's gaps: neutral grey, never green next to BC's vermillion
 SLIDE_DPI = 100  # one inch of a figure is 100 px on the slide, in figures/ and in the widgets
 SLIDE_FIGSIZE = (11.0, 4.6)  # the largest figure, inches: 1100 x 460 px, room on a 1280x720 slide for a heading
-MIN_FONT_PT, MIN_LINE_PT = 14.0, 2.0  # the smallest text, and the thinnest main curve, at SLIDE_DPI
+MIN_FONT_PT, MIN_LINE_PT = 14.0, 2.0  # the slide style's smallest text, and the thinnest main curve, at SLIDE_DPI
+SLIDE_WIDTH_PX = 1200  # the widest a figure is shown on a 1280x720 slide; a wider PNG is scaled down to this
+MIN_TEXT_PX = 18.0  # the smallest text a figure may show on the slide, px (14 pt at 100 dpi is 19.4 px)
 SLIDE_STYLE = {
     "figure.dpi": SLIDE_DPI, "savefig.dpi": SLIDE_DPI, "figure.figsize": (10.0, 4.4),
     "font.size": 16, "axes.titlesize": 18, "axes.labelsize": 16, "xtick.labelsize": 14, "ytick.labelsize": 14,
@@ -64,6 +73,16 @@ SLIDE_STYLE = {
 def use_slide_style() -> None:
     """Draw every figure of this session in :data:`SLIDE_STYLE`: call it once, in a notebook's setup cell."""
     mpl.rcParams.update(SLIDE_STYLE)
+
+
+def shown_px(fontsize_pt: float, figure) -> float:
+    """How tall text of ``fontsize_pt`` points in ``figure`` is on a 1280x720 slide, px.
+
+    ``fontsize_pt * dpi / 72`` px in the PNG, times the deck's scale: one to one up to
+    :data:`SLIDE_WIDTH_PX` wide, a wider figure scaled down to that width.
+    """
+    width_px = figure.get_figwidth() * figure.dpi
+    return fontsize_pt * figure.dpi / 72 * min(1.0, SLIDE_WIDTH_PX / width_px)
 
 
 def wrap(text: str, width: int = 60) -> str:
