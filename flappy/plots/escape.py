@@ -21,12 +21,11 @@ from flappy.plots.base import (
     LOWER_COLOR,
     OKABE_ITO,
     UPPER_COLOR,
-    double_pipe_stage,
     legend_outside,
     new_axes,
     wrap,
 )
-from flappy.plots.passages import FIGSIZE, double_gap_passages, name_the_stage
+from flappy.plots.passages import FIGSIZE, double_gap_passages, flight_stage
 from flappy.rollout import Episode
 
 RUN_COLORS = tuple(OKABE_ITO[c] for c in ("bluish green", "reddish purple", "sky blue", "black", "yellow"))
@@ -50,21 +49,21 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
     Introduced in notebook 07; :func:`flappy.plots.trap.plot_expert_branches` for any
     policy. Every double pipe of every episode is drawn at the same place; a
     flight that crashed into the wall between the gaps is red and ends in an x,
-    other crashes at the pipe end in a black x.
+    other crashes at the pipe end in a black x. On the headline figure's stage
+    (:func:`flappy.plots.passages.flight_stage`), to be set beside it.
 
     Args:
         episodes: recorded episodes, e.g. ``evaluate(policy, "hard", record=True).episodes``.
         title: the figure's title; by default one computed from the outcomes.
     """
     ax = new_axes(ax, FIGSIZE)
-    double_pipe_stage(ax)
-    name_the_stage(ax)
+    flight_stage(ax)
     passages = double_gap_passages(episodes)
     outcomes = [passage_outcome(p) for p in passages]
     counts = {o: outcomes.count(o) for o in ("upper", "lower", "wall")}
     for outcome, color, words in (("upper", UPPER_COLOR, "through the upper gap"),
                                   ("lower", LOWER_COLOR, "through the lower gap"),
-                                  ("wall", BC_COLOR, "into the wall between the gaps")):
+                                  ("wall", BC_COLOR, "into the wall")):
         mine = [p for p, o in zip(passages, outcomes) if o == outcome]
         if mine:
             x = np.concatenate([np.r_[p["x"], np.nan] for p in mine])
@@ -92,7 +91,7 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
             title = f"Each rollout commits to one gap per pipe; {wall} of {n} passages hit the wall"
         else:
             title = f"{wall} of {n} passages end in the wall between the gaps"
-    ax.set_title(wrap(title, 55))
+    ax.set_title(wrap(title, 70))
     if passages:
         legend_outside(ax)
     return ax

@@ -9,9 +9,11 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.colors import to_rgb
+from matplotlib.patches import Circle, Rectangle
 
 from flappy import physics as ph
-from flappy.plots.base import CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, new_axes, wrap
+from flappy.plots.base import BC_COLOR, CAUSE_WORDS, Y_LABEL, chunk_at, executed_steps, legend_outside, new_axes, wrap
 from flappy.plots.screen import render_frame
 from flappy.rollout import Episode
 
@@ -103,22 +105,52 @@ def episode_frame(episode: Episode, t: int, trail: int = 25) -> np.ndarray:
 
 
 def frame_caption(episode: Episode, t: int) -> str:
-    """One line on what the frame of step ``t`` shows: the player's caption and the static frame's title."""
+    """One line on what the frame of step ``t`` shows, in plain words: the player's caption and the static frame's."""
     t = int(np.clip(t, 0, episode.length))
-    end = f"crashes ({episode.crash_cause}) at step {episode.length}" if episode.crash_cause else "no crash"
+    end = (f"crashes {CAUSE_WORDS[episode.crash_cause]} at step {episode.length}" if episode.crash_cause
+           else "no crash")
     if len(episode.chunks):
-        plan = f"orange dots: the {executed_steps(episode)} targets it will execute; white: planned, then discarded"
+        plan = f"Orange dots: the {executed_steps(episode)} targets it will execute; white: planned, then discarded"
     else:
-        plan = "blue: the expert's next 20 targets"
+        plan = "Blue: the expert's next 20 targets"
         if episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
             plan += ", committed to the " + ("upper" if episode.commitment[t] == 0 else "lower") + " gap"
-    return f"step {t}/{episode.length}, {end}. {plan}. Dashes: where its centre must pass"
+    return f"Step {t} of {episode.length}: it {end}. {plan}. Dashes: where its centre must pass"
+
+
+def _show_the_collision(ax: Axes, episode: Episode, t: int) -> None:
+    """Over a crashing plan's frame: the bird's body at the plan's last dot, and each double pipe's wall as
+    the collision rule sees the bird's centre (hatched, between the dashes), so the picture alone shows where
+    the plan ends."""
+    made, chunk = chunk_at(episode, t)
+    j = np.arange(len(chunk))
+    ahead = j >= t - made
+    xs = ph.BIRD_X + ph.PIPE_SPEED * (made + j[ahead] - t)
+    ys = chunk[ahead] * ph.SCREEN_HEIGHT
+    if len(xs):
+        ax.add_patch(Circle((xs[-1], ys[-1]), ph.BIRD_RADIUS, fill=False, ec="black", lw=2, ls="--", zorder=3,
+                            label="the bird at the\nplan's last dot"))
+    labelled = False
+    for k, (gap1, gap2) in enumerate(episode.gaps):
+        if np.isnan(gap1) or gap2 - gap1 <= ph.GAP_HEIGHT:
+            continue
+        left = int(ph.pipe_x(k, t)) - ph.PIPE_HALF_WIDTH
+        if left + ph.PIPE_WIDTH < 0 or left > ph.SCREEN_WIDTH:
+            continue
+        top, bottom = gap1 + ph.GAP_HALF, gap2 - ph.GAP_HALF
+        ax.add_patch(Rectangle((left, top), ph.PIPE_WIDTH, bottom - top, fc=(*to_rgb(BC_COLOR), 0.25), ec=BC_COLOR,
+                               hatch="//", lw=1.5, zorder=2,
+                               label=None if labelled else "the wall, for\nthe bird's centre"))
+        labelled = True
+    legend_outside(ax)
 
 
 def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -> Axes:
     """The frame of :func:`episode_frame`: the static picture of the episode player.
 
     Introduced in notebook 06. ``t=None`` picks :func:`default_step`, the frame the player opens on.
+    When the plan runs into the crash, the picture shows it without words: each double pipe's wall
+    for the bird's centre hatched, and the bird's body drawn at the plan's last dot.
     """
     ax = new_axes(ax, (10.0, 4.6))
     t = default_step(episode) if t is None else int(t)
@@ -126,6 +158,7 @@ def plot_frame(episode: Episode, t: int | None = None, ax: Axes | None = None) -
     ax.set_ylabel(Y_LABEL)
     if len(episode.chunks) and episode.crash_cause and t >= episode.length - episode.chunks.shape[1]:
         headline = f"Its plan runs {CAUSE_WORDS[episode.crash_cause]}"
+        _show_the_collision(ax, episode, t)
     elif episode.commitment is not None and t < episode.length and episode.commitment[t] >= 0:
         headline = f"The expert has picked the {('upper', 'lower')[episode.commitment[t]]} gap"
     else:

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter
@@ -105,11 +106,14 @@ def plot_mse_vs_l1(
     mse, l1 = np.mean(diff**2, axis=1), np.mean(np.abs(diff), axis=1)
     if modes is not None:
         lo, hi = sorted(modes)
-        close = hi - lo < 125  # the two names would overlap: put the lower one lower
-        for centre, name, color, height in ((lo, "upper gap", UPPER_COLOR, 0.6),
-                                            (hi, "lower gap", LOWER_COLOR, 0.48 if close else 0.6)):
+        # the names sit above the picture, clear of the mean's and the median's lines; two close openings'
+        # names lean apart, each from its own centre
+        close = hi - lo < 125
+        for centre, name, color, ha in ((lo, "upper gap", UPPER_COLOR, "right" if close else "center"),
+                                        (hi, "lower gap", LOWER_COLOR, "left" if close else "center")):
             ax.axvspan(centre - ph.GAP_HALF, centre + ph.GAP_HALF, color=color, alpha=0.15)
-            ax.text(centre, height, name, ha="center", color=color, fontweight="bold")
+            ax.text(centre, 1.0, name, ha=ha, va="bottom", color=color, fontweight="bold",
+                    transform=ax.get_xaxis_transform())
         if hi - lo > ph.GAP_HEIGHT:
             ax.axvspan(lo + ph.GAP_HALF, hi - ph.GAP_HALF, color=WALL_COLOR, alpha=0.2, label="the wall")
     counts, edges = np.histogram(targets, bins=np.arange(0, ph.SCREEN_HEIGHT + 1, 4))
@@ -124,7 +128,9 @@ def plot_mse_vs_l1(
     ax.set_ylim(0, 1.05)
     ax.set_xlabel("constant prediction p (screen y, px; 0 = top)")
     ax.set_ylabel("loss (scaled to 1)")
-    ax.set_title(_minimisers_title(targets, mean, median, modes))
+    names = modes is not None  # the openings' names sit between the picture and the title
+    ax.set_title(_minimisers_title(targets, mean, median, modes),
+                 pad=mpl.rcParams["axes.titlepad"] + (1.6 * mpl.rcParams["font.size"] if names else 0.0))
     legend_outside(ax)
     return ax
 
@@ -172,7 +178,8 @@ def _training_title(histories: dict[str, History]) -> str:
                 return "Both modes train smoothly: the loss does not warn that hard mode will crash"
             return "Both modes plateau; hard mode's loss ends higher than easy mode's"
         return "Every run's loss falls fast, then plateaus"
-    return "; ".join(f"{name}: the loss {_SHAPE_WORDS[shape]}" for name, shape in shapes.items())
+    words = "; ".join(f"{name}: the loss {_SHAPE_WORDS[shape]}" for name, shape in shapes.items())
+    return words[:1].upper() + words[1:]  # a title starts in upper case, whatever the runs are called
 
 
 def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) -> Axes:
@@ -192,6 +199,11 @@ def plot_training_curves(histories: dict[str, History], ax: Axes | None = None) 
                 label=f"{name} (final {history.final_loss:.4f})")
     ax.set_yscale("log")
     ax.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    # down to a tick under the lowest loss, so that the final losses are read against a tick below them
+    lowest = min((float(np.min(h.losses)) for h in histories.values() if len(h.losses)), default=0.0)
+    if lowest > 0:
+        decade = 10.0 ** np.floor(np.log10(lowest))
+        ax.set_ylim(bottom=max(m * decade for m in (1.0, 2.0, 5.0) if m * decade <= lowest))
     ax.yaxis.set_major_formatter(ScalarFormatter())
     ax.yaxis.set_minor_formatter(NullFormatter())  # at slide size, a label on every minor tick would collide
     ax.set_xlabel("epoch")

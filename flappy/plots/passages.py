@@ -13,7 +13,7 @@ from matplotlib.axes import Axes
 
 from flappy import physics as ph
 from flappy.expert import COMMIT_DISTANCE
-from flappy.plots.base import AFTER, BEFORE, is_double, pipe_left
+from flappy.plots.base import AFTER, BEFORE, double_pipe_stage, is_double, pipe_left
 from flappy.rollout import Episode
 
 
@@ -76,6 +76,33 @@ def played_targets(episode: Episode) -> np.ndarray | None:
 
 
 FIGSIZE = (10.0, 4.6)
+STAGE_EXTENT = 140.0  # px above and below the wall shown by the headline figure and its two siblings
+# inches of a figure left of the stage (the heights' names), below it (the x ticks and label), right of it
+# (the legend) and above it (a two-line title and the pipes' names): the same box in every stage figure
+STAGE_MARGINS = (1.45, 0.95, 3.95, 1.0)
+
+
+def flight_stage(ax: Axes, extent: float = STAGE_EXTENT) -> None:
+    """The headline figure's stage, for it and every figure set beside it: one scale, one size, one place.
+
+    :func:`flappy.plots.base.double_pipe_stage` filling its box (x and heights both px, read off
+    the axes), the pipes named (:func:`name_the_stage`) and the pipe's front face marked. When
+    ``ax`` is its figure's only Axes, it is pinned :data:`STAGE_MARGINS` inches from the
+    figure's edges, whatever the title and legend hold, so that :func:`flappy.plots.trap.plot_bc_hits_the_wall`,
+    :func:`flappy.plots.trap.plot_expert_branches` and :func:`flappy.plots.escape.plot_policy_branches`,
+    drawn at :data:`FIGSIZE`, put the same pipe at the same pixels.
+    """
+    double_pipe_stage(ax, extent)
+    ax.set_aspect("auto")
+    name_the_stage(ax)
+    ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
+    figure = ax.get_figure(root=True)
+    if figure.axes == [ax]:
+        figure.set_layout_engine("none")
+        width, height = figure.get_size_inches()
+        left, bottom, right, top = STAGE_MARGINS
+        ax.set_position([left / width, bottom / height, (width - left - right) / width,
+                         (height - bottom - top) / height])
 
 
 def joined(xs: list[np.ndarray], ys: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:

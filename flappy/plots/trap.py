@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.colors import to_rgb
 
 from flappy import physics as ph
 from flappy.data import Demos
@@ -24,7 +25,6 @@ from flappy.plots.base import (
     OKABE_ITO,
     UPPER_COLOR,
     WALL_COLOR,
-    double_pipe_stage,
     gap_place,
     legend_below,
     legend_outside,
@@ -33,7 +33,14 @@ from flappy.plots.base import (
     wall_y_axis,
     wrap,
 )
-from flappy.plots.passages import FIGSIZE, double_gap_passages, joined, mean_branch, name_the_stage
+from flappy.plots.passages import (
+    FIGSIZE,
+    STAGE_EXTENT,
+    double_gap_passages,
+    flight_stage,
+    joined,
+    mean_branch,
+)
 from flappy.rollout import Episode
 
 
@@ -52,21 +59,21 @@ def draw_expert_branches(ax: Axes, episodes: list[Episode], label: str, alpha: f
 
 
 def plot_expert_branches(episodes: list[Episode], ax: Axes | None = None, legend: bool = True,
-                         extent: float = 140.0) -> Axes:
+                         extent: float = STAGE_EXTENT) -> Axes:
     """The expert's flights through double-gap pipes, coloured by the gap it chose.
 
     Introduced in notebook 02. Every double pipe of every episode is drawn at the
-    same place, so the two branches that leave the same approach are side by side.
+    same place, so the two branches that leave the same approach are side by side; on the
+    headline figure's stage (:func:`flappy.plots.passages.flight_stage`), to be set beside it.
 
     Args:
         episodes: hard-mode expert episodes (with ``commitment``), e.g. ``demos.episodes``.
         extent: show heights from ``-extent`` to ``extent`` px around the wall.
     """
     ax = new_axes(ax, FIGSIZE)
-    double_pipe_stage(ax, extent)
-    name_the_stage(ax)
+    flight_stage(ax, extent)
     draw_expert_branches(ax, episodes, "expert chose the {} gap ({})")
-    ax.set_title(wrap("The expert splits between two gaps, from the same approach", 55))
+    ax.set_title(wrap("The expert splits between two gaps, from the same approach", 70))
     if legend:
         legend_outside(ax)
     return ax
@@ -90,7 +97,8 @@ def _hero_title(crashed: list[dict], passages: list[dict]) -> str:
 
 
 def plot_bc_hits_the_wall(
-    expert_episodes: list[Episode], bc_episodes: list[Episode], ax: Axes | None = None, who: str = "expert"
+    expert_episodes: list[Episode], bc_episodes: list[Episode], ax: Axes | None = None, who: str = "expert",
+    extent: float = STAGE_EXTENT,
 ) -> Axes:
     """The hero figure: the expert's two branches, and every BC passage of a double pipe, cleared or crashed.
 
@@ -107,16 +115,15 @@ def plot_bc_hits_the_wall(
         expert_episodes: hard-mode expert episodes (the demos BC learned from).
         bc_episodes: hard-mode episodes from ``evaluate(policy, "hard", record=True)`` (with their chunks).
         who: whose demonstrations they are, for the legend (``"your class"`` for a class's flights).
+        extent: show heights from ``-extent`` to ``extent`` px around the wall, on the stage
+            (:func:`flappy.plots.passages.flight_stage`) that :func:`plot_expert_branches` and
+            :func:`flappy.plots.escape.plot_policy_branches` share.
     """
     passages = double_gap_passages(bc_episodes)
     crashed = [p for p in passages if p["crashed"]]
     cleared = [p for p in passages if not p["crashed"]]
-    reach = max([140.0, *(np.max(np.abs(p["y"])) + 20 for p in passages)])
     ax = new_axes(ax, FIGSIZE)
-    double_pipe_stage(ax, min(reach, 215.0))
-    ax.set_aspect("auto")  # the stage fills the canvas; heights and x are both px, read off the axes
-    name_the_stage(ax)
-    ax.set_xticks([-200, -100, 0, 60], ["-200", "-100", "0: front\nface", "60"])
+    flight_stage(ax, extent)
     demos = draw_expert_branches(ax, expert_episodes, who + ": {} gap ({})", alpha=0.5)
     if cleared:
         ax.plot(*joined([p["x"] for p in cleared], [p["y"] for p in cleared]), color=ALT_COLOR, lw=2,
@@ -231,16 +238,19 @@ def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes 
     for upper, color, name in ((True, UPPER_COLOR, "upper"), (False, LOWER_COLOR, "lower")):
         branch = np.flatnonzero((chunks[:, -1] < 0) == upper)
         if len(branch):
-            ax.plot(*joined([j] * len(branch), list(chunks[branch])), color=color, lw=1.2, alpha=0.35)
             best = branch[np.argmin(np.abs(bird[branch] - _from_wall(ref[None], ref[3:])[0]))]
             ax.plot(j, chunks[best], "o-", color=color, lw=3, ms=7,
-                    label=f"expert, to the {name} gap\n(bold: the closest state; thin: {len(branch)} others)")
+                    label=f"expert, {name} gap: the closest state")
+            others = branch[branch != best]
+            # over the bold chunk, darker, so that the others show where they run along it
+            ax.plot(*joined([j] * len(others), list(chunks[others])), color=_darker(color), lw=2.0, alpha=0.6,
+                    zorder=4, label=f"expert, {name} gap: {len(others)} other state{'s' * (len(others) != 1)}")
     bc = _from_wall(ref[None], predict(policy, ref[None]))[0]  # (20,)
     ax.plot(j, bc, "o-", color=BC_COLOR, lw=3.5, ms=8, label="BC's prediction", zorder=5)
     ax.set_xlim(-0.5, len(j) - 0.5)
     ax.set_xticks(range(0, len(j), 5))
     wall_y_axis(ax, 120)
-    ax.set_xlabel(f"steps ahead in the chunk (dist_to_pipe = {ref[0]:.3f})")
+    ax.set_xlabel(f"steps ahead in the chunk (pipe {ref[0] * ph.SCREEN_WIDTH:.0f} px ahead)")
     ax.set_ylabel("above / below the wall (px)")
     mid = float(np.mean([chunks[(chunks[:, -1] < 0) == u][:, -1].mean() for u in (True, False)
                          if np.any((chunks[:, -1] < 0) == u)]))
@@ -249,13 +259,26 @@ def plot_chunk_vs_expert(demos: Demos, policy: Policy, index: int = 0, ax: Axes 
     ax.set_title(wrap(f"Same state, two expert chunks: BC's ends {where} ({bc[-1]:+.0f} px;"
                       f" halfway between the branches is {mid:+.0f} px)", 62))
     legend_outside(ax)
+    for line, text in zip(ax.get_legend().get_lines(), ax.get_legend().get_texts()):
+        if "other" in text.get_text():  # thin in the legend as on the picture, yet visible
+            line.set_linewidth(2.5)
+            line.set_alpha(0.8)
     return ax
+
+
+def _darker(color: str) -> tuple[float, float, float]:
+    """``color`` halfway to black."""
+    return tuple(0.5 * c for c in to_rgb(color))
+
+
+OUTCOME_WORDS = {"ceiling": "ceiling", "floor": "floor", "pipe": "a pipe", "between_gaps": "in the wall"}
 
 
 def plot_crash_causes(results: dict[str, EvalResult], ax: Axes | None = None) -> Axes:
     """How each run's episodes ended: a stacked bar per run, from ``EvalResult.crash_causes``.
 
-    Introduced in notebook 06. Outcomes that no run had are left out.
+    Introduced in notebook 06. Outcomes that no run had are left out; each count is written inside
+    its bar, or not at all where the bar is too narrow to hold it clear of its edges.
 
     Args:
         results: name -> :class:`~flappy.evaluate.EvalResult`, drawn top to bottom.
@@ -267,12 +290,19 @@ def plot_crash_causes(results: dict[str, EvalResult], ax: Axes | None = None) ->
     table = {reached: np.array([len(results[n].lengths) - results[n].crashes for n in names])}
     table.update({c: np.array([results[n].crash_causes.get(c, 0) for n in names]) for c in ph.CRASH_CAUSES})
     colors = dict(zip(table, (OKABE_ITO["bluish green"], "0.4", "#8c564b", OKABE_ITO["reddish purple"], BC_COLOR)))
-    left = np.zeros(len(names))
+    left, drawn = np.zeros(len(names)), []
     for outcome, counts in table.items():
         if outcome == reached or counts.any():
-            bars = ax.barh(rows, counts, left=left, color=colors[outcome], label=outcome.replace("_", " "))
-            ax.bar_label(bars, [str(c) if c else "" for c in counts], label_type="center", color="white")
+            drawn.append((ax.barh(rows, counts, left=left, color=colors[outcome],
+                                  label=OUTCOME_WORDS.get(outcome, outcome)), counts))
             left += counts
+    # a count is written inside its bar, clear of its edges, where the bar has room for it: a digit at the
+    # legend's size is about 10 px wide; the Axes' width before the layout is a lower bound of its final width
+    fig = ax.get_figure()
+    px_per_episode = ax.get_position().width * fig.get_figwidth() * fig.dpi / np.diff(ax.get_xlim())[0]
+    for bars, counts in drawn:
+        ax.bar_label(bars, [str(c) if c and 10 * len(str(c)) + 10 <= c * px_per_episode else "" for c in counts],
+                     label_type="center", color="white")
     ax.set_xlabel("episodes")
     crashes = {c: int(table[c].sum()) for c in ph.CRASH_CAUSES}
     worst = max(crashes, key=crashes.get)
