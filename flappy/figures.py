@@ -49,8 +49,8 @@ DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
 # A pixel counts as changed when it is more than PIXEL_LEVEL (of 0..255, in its most changed RGB channel) away from
 # every pixel within SHIFT_PX of it in the other picture, either way round: a curve moved by a pixel or two is
 # not a change, a glyph that went missing is. Figures of the env, the expert and the maths are drawn from float64
-# numpy and come out identical; a figure of a trained policy moves with torch's float rounding (under
-# ATEN_CPU_CAPABILITY=default the hero figure's 50 BC curves shift by a pixel or two). Measured on
+# numpy and come out identical; a figure of a trained policy moves with torch's float rounding (redrawn under
+# ATEN_CPU_CAPABILITY=default, commit_targets changed 16 pixels, every other figure none). Measured on
 # bc_hits_the_wall.png: its title painted white changes 4,669 pixels, its legend 8,444, one glyph about a hundred;
 # its axes' interior moved by 1 or 2 px changes none (the old mean |difference| rule, 3.0, let the lost title,
 # 2.33, through).

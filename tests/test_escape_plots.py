@@ -143,3 +143,29 @@ def test_results_table_lines_up_every_method_and_difficulty(hard):
     assert len(lines) == 4 and len({len(line) for line in lines}) == 1
     assert lines[2].startswith("flow matching") and f"{flow.result.mean:.0f} ± {flow.result.std:.0f}" in lines[2]
     assert lines[3].endswith(f"{rounds.result.crash_causes['between_gaps']} of 2")
+
+
+def test_notebook_07s_figures_are_legible_on_a_slide_and_its_branches_share_the_headlines_stage(hard):
+    """Each at its own size under the slide style: text >= 18 px as shown, no code name; the policy's and the
+    expert's branches put the stage in the headline figure's box, at its limits."""
+    import matplotlib.pyplot as plt
+    from plot_checks import assert_legible
+
+    from flappy.plots import trap
+    from flappy.plots.base import SLIDE_STYLE
+
+    demos, flow, bc, _ = hard
+    rounds = {"deterministic relabeller": [[300.0, 900.0], [320.0, 1000.0]]}
+    with plt.rc_context(SLIDE_STYLE):
+        branches = escape.plot_policy_branches(flow.result.episodes)
+        assert_legible(branches.figure, "plot_policy_branches")
+        assert_legible(escape.plot_dagger_rounds(rounds).figure, "plot_dagger_rounds")
+        assert_legible(flow_plots.plot_flow_samples(flow.policy, flow_plots.commit_state(demos), demos, bc).figure,
+                       "plot_flow_samples")
+        hero = trap.plot_bc_hits_the_wall(demos.episodes, flow.result.episodes)
+        expert = trap.plot_expert_branches(demos.episodes)
+        for ax in (branches, expert):
+            assert tuple(ax.figure.get_size_inches()) == tuple(hero.figure.get_size_inches())
+            assert ax.get_position().bounds == pytest.approx(hero.get_position().bounds)
+            assert ax.get_xlim() == hero.get_xlim() and ax.get_ylim() == hero.get_ylim()
+        plt.close("all")

@@ -93,14 +93,16 @@ def test_a_lost_title_or_legend_fails_even_a_trained_figure(tmp_path, erased):
 @pytest.mark.parametrize("shift", [(0, 1), (1, 0), (1, 2)])
 def test_curves_moved_by_a_pixel_or_two_pass(tmp_path, shift):
     """Another CPU's float rounding moves a trained policy's curves by a pixel or two: the stage's interior
-    shifted by ``(rows, columns)`` changes no pixel."""
+    shifted by ``(rows, columns)`` passes even the tolerance of an untrained figure."""
     pixels, _, _, (rows, cols) = _hero_and_its_boxes()
     moved = pixels.copy()
     dy, dx = shift
     moved[rows.start + dy : rows.stop, cols.start + dx : cols.stop] = pixels[rows.start : rows.stop - dy,
                                                                              cols.start : cols.stop - dx]
     Image.fromarray(moved).save(tmp_path / "moved.png")
-    assert figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png", tmp_path / "moved.png") == 0
+    # only the seams where the moved block meets the still frame may count (10 pixels at (1, 2))
+    assert figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png", tmp_path / "moved.png") <= 20
+    assert figures.TOLERANCE >= 20
     assert figures.difference(figures.FIGURES_DIR / "bc_hits_the_wall.png",
                               figures.FIGURES_DIR / "bc_hits_the_wall.png") == 0
 

@@ -13,6 +13,7 @@ from flappy import physics as ph
 from flappy.plots.base import (
     ALT_COLOR,
     BC_COLOR,
+    CAUSE_WORDS,
     draw_chunks,
     draw_world,
     executed_steps,
@@ -79,7 +80,7 @@ def plot_receding_horizon(
     pad = max(25.0, 0.15 * np.ptp(heights))
     screen_y_axis(ax, max(0.0, heights.min() - pad), min(float(ph.SCREEN_HEIGHT), heights.max() + pad))
     if episode.crash_cause is not None and stop == episode.length:
-        ax.set_title(f"Predict {size}, execute {execute}: the bird crashes ({episode.crash_cause})")
+        ax.set_title(f"Predict {size}, execute {execute}: the bird crashes {CAUSE_WORDS[episode.crash_cause]}")
     else:
         ax.set_title(f"Predict {size}, execute {execute},\nthen re-plan from where the bird really is")
     plans = "every plan" if every == 1 else f"every {_ordinal(every)} plan"

@@ -91,7 +91,7 @@ def plot_policy_branches(episodes: list[Episode], ax: Axes | None = None, title:
             title = f"Each rollout commits to one gap per pipe; {wall} of {n} passages hit the wall"
         else:
             title = f"{wall} of {n} passages end in the wall between the gaps"
-    ax.set_title(wrap(title, 70))
+    ax.set_title(wrap(title, 60))
     if passages:
         legend_outside(ax)
     return ax

@@ -187,7 +187,7 @@ def plot_flow_samples(
     ax.set_xlim(-0.5, len(j) - 0.5)
     ax.set_xticks(range(0, len(j), 5))
     wall_y_axis(ax, 150)
-    ax.set_xlabel(f"steps ahead in the chunk (one state: dist_to_pipe = {state[0]:.3f})")
+    ax.set_xlabel(f"steps ahead in the chunk (one state: the pipe {state[0] * ph.SCREEN_WIDTH:.0f} px ahead)")
     ax.set_ylabel("above / below the wall (px)")
     upper, lower, n = int(np.sum(ends == "upper")), int(np.sum(ends == "lower")), len(ends)
     if upper + lower >= 0.9 * n and min(upper, lower) >= 0.1 * n:
