@@ -52,8 +52,8 @@ DPI = SLIDE_DPI  # shown one to one on a 1280x720 slide: one inch is 100 px
 # numpy and come out identical; a figure of a trained policy moves with torch's float rounding (redrawn under
 # ATEN_CPU_CAPABILITY=default, commit_targets changed 16 pixels, every other figure none). Measured on
 # bc_hits_the_wall.png: its title painted white changes 4,384 pixels, its legend 5,337, one glyph about a hundred;
-# its axes' interior moved by 1 or 2 px changes none (the old mean |difference| rule, 3.0, let the lost title,
-# 2.15, through).
+# its axes' interior moved by 1 or 2 px changes at most 10, the moved block's seams (the old mean |difference|
+# rule, 3.0, let the lost title, 2.15, through).
 SHIFT_PX = 2
 PIXEL_LEVEL = 64
 TOLERANCE = 20  # changed pixels
