@@ -81,7 +81,7 @@ execute: $(SETUP)        ## re-execute every lecture notebook in place, then ref
 figures: $(SETUP)        ## regenerate figures/
 	$(BIN)/python -m flappy.figures
 
-controls: $(SETUP)       ## re-measure measurements/controls.json: every control over training seeds 0-4 (~20 min)
+controls: $(SETUP)       ## re-measure measurements/controls.json: every control over seeds 0-4 (~50 min, 27 of them course_recipe)
 	TQDM_DISABLE=1 $(BIN)/python -m flappy.controls
 
 exercises: $(SETUP)      ## regenerate the student copies in notebooks/exercises/ (a student's edited copies are kept)

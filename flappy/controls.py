@@ -6,8 +6,8 @@ thing changed, trained on every seed of :data:`SEEDS` and evaluated with the
 protocol (50 episodes from seed 1000). Computing them all takes minutes, so
 ``python -m flappy.controls`` (``make controls``) writes them once into
 ``measurements/controls.json``, the notebooks read that file
-(:func:`load`, :func:`table`); ``python -m flappy.controls --check [NAME ...]`` recomputes seed 0
-of every control (or of those named) and fails if the file disagrees, naming the rows (CHECK_COST).
+(:func:`load`, :func:`table`); ``python -m flappy.controls --check [NAME ...]`` recomputes seed 0 of every
+control (or those named), failing where the file differs: 6.5 min here, 4 of them ``course_recipe``.
 
 | control | what changes | read in notebook |
 |---|---|---|
