@@ -137,17 +137,71 @@ def trap_anatomy_table(only: str = "") -> str:
                                  if only in short}, SEEDS)
 
 
+CROSS_CPU = 0.05  # relative: how far another CPU's rounding moved seed 0's numbers, measured (see check)
+
+
+def fingerprint() -> str:
+    """What this machine's torch computes, hashed: a few Adam steps of the recipe's network at the controls' shapes.
+
+    Two machines with the same fingerprint give the controls' numbers to the last digit. Another CPU's SIMD
+    kernels (or ``ATEN_CPU_CAPABILITY``) round some shapes differently, and a training of thousands of steps
+    carries the difference into the scores: a few steps in a hundred (measured in :func:`check`)."""
+    import hashlib
+
+    import torch
+
+    from flappy.cpu import small_net_cpu
+    from flappy.policies import BCPolicy
+
+    digest = hashlib.sha256()
+    with small_net_cpu():
+        for chunk, batch in ((1, 64), (20, 256), (40, 2048)):
+            torch.manual_seed(0)
+            policy, data = BCPolicy(action_dim=chunk), torch.Generator().manual_seed(1)
+            states, targets = torch.rand(batch, 4, generator=data), torch.rand(batch, chunk, generator=data)
+            optimizer = torch.optim.Adam(policy.parameters(), lr=1e-3)
+            for _ in range(5):
+                optimizer.zero_grad()
+                loss = ((policy(states) - targets) ** 2).mean()
+                loss.backward()
+                optimizer.step()
+            digest.update(b"".join(p.detach().numpy().tobytes() for p in policy.parameters()))
+    return digest.hexdigest()[:16]
+
+
+def _close(fresh, kept, tolerance: float) -> bool:
+    """Equal; or, with a ``tolerance``, the same kind of value whose mean (a summary's ``"mean"``, or the number
+    itself) is within ``tolerance`` of the kept one, relative. Crash sites and offsets are not compared then."""
+    if not tolerance or type(fresh) is not type(kept):
+        return fresh == kept
+    if isinstance(fresh, list):
+        return len(fresh) == len(kept) and all(_close(f, k, tolerance) for f, k in zip(fresh, kept))
+    if isinstance(fresh, dict):
+        fresh, kept = fresh.get("mean"), kept.get("mean")
+    if isinstance(fresh, int | float) and isinstance(kept, int | float):
+        return abs(fresh - kept) <= tolerance * abs(kept)
+    return fresh == kept
+
+
 def check(names: list[str]) -> int:
     """Recompute seed 0 of each named control, print its verdict and seconds, return 1 if any differs from the file.
-    Exact, as the file was computed on this machine with torch on one thread (:mod:`flappy.cpu`): the same bits."""
-    stored = json.loads(PATH.read_text(encoding="utf-8"))["controls"] if PATH.exists() else {}
+
+    On the machine that computed a control (the same :func:`fingerprint`) every number must match to the last
+    digit. On another, each row's mean must be within :data:`CROSS_CPU` of the file's, relative: a change of code
+    that matters moves more than that, another CPU's rounding moved less (measured with ``ATEN_CPU_CAPABILITY``)."""
+    data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {}
+    stored, here = data.get("controls", {}), fingerprint()
     stale = []
     for name in names:
         start = time.perf_counter()
         fresh = json.loads(json.dumps(measure(name, seeds=SEEDS[:1])))  # as the file holds it: lists, str keys
         kept = {row: runs[:1] for row, runs in stored.get(name, {}).items()}
-        bad = [row for row in [*fresh, *(r for r in kept if r not in fresh)] if fresh.get(row) != kept.get(row)]
-        verdict = "matches" if not bad else f"differs at rows {bad}" if name in stored else "is not in the file"
+        same = data.get("fingerprints", {}).get(name) == here
+        tolerance = 0.0 if same else CROSS_CPU
+        bad = [row for row in [*fresh, *(r for r in kept if r not in fresh)]
+               if row not in fresh or row not in kept or not _close(fresh[row], kept[row], tolerance)]
+        verdict = ("matches" if same else f"matches within {CROSS_CPU:.0%} (another CPU than the file's)") \
+            if not bad else f"differs at rows {bad}" if name in stored else "is not in the file"
         print(f"{name}: {verdict} ({time.perf_counter() - start:.0f} s)", flush=True)
         stale += [name] if bad else []
     if stale:
@@ -175,6 +229,7 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.names or CONTROLS:
         start = time.perf_counter()
         data["controls"][name] = measure(name)
+        data.setdefault("fingerprints", {})[name] = fingerprint()  # the machine's rounding, for --check
         print(f"{name}: {time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
         PATH.parent.mkdir(parents=True, exist_ok=True)
         files.write_text(PATH, json.dumps(data, indent=1) + "\n")  # each control lands whole, as it finishes

@@ -40,6 +40,34 @@ def test_a_tampered_file_is_reported_as_differing_at_its_row(tiny_file, capsys):
     assert "make controls" in err and "python -m flappy.controls tiny" in err
 
 
+def nudged(tiny_file, by: float, fingerprint: str) -> None:
+    """Seed 0's mean of ``tiny`` moved by a relative ``by``, the file made on a machine of ``fingerprint``."""
+    path, data = tiny_file
+    data["controls"]["tiny"]["a row"][0]["mean"] *= 1 + by
+    data.setdefault("fingerprints", {})["tiny"] = fingerprint
+    path.write_text(json.dumps(data, indent=1), encoding="utf-8")
+
+
+def test_on_the_files_own_machine_every_digit_must_match(tiny_file, capsys):
+    nudged(tiny_file, 0.01, controls.fingerprint())
+    assert controls.main(["--check", "tiny"]) == 1
+    assert "tiny: differs at rows ['a row']" in capsys.readouterr().out
+
+
+def test_on_another_cpu_a_mean_within_the_tolerance_matches_and_a_larger_move_does_not(tiny_file, capsys):
+    nudged(tiny_file, 0.01, "another machine")
+    assert controls.main(["--check", "tiny"]) == 0
+    assert "tiny: matches within 5% (another CPU than the file's)" in capsys.readouterr().out
+    nudged(tiny_file, 0.10, "another machine")
+    assert controls.main(["--check", "tiny"]) == 1
+    assert "tiny: differs at rows ['a row']" in capsys.readouterr().out
+
+
+def test_the_fingerprint_is_the_same_run_after_run():
+    first = controls.fingerprint()
+    assert first == controls.fingerprint() and len(first) == 16 and int(first, 16) >= 0
+
+
 def test_a_control_missing_from_the_file_is_reported(tiny_file, capsys):
     path, data = tiny_file
     del data["controls"]["tiny"]
