@@ -169,39 +169,45 @@ def fingerprint() -> str:
     return digest.hexdigest()[:16]
 
 
-def _close(fresh, kept, tolerance: float) -> bool:
-    """Equal; or, with a ``tolerance``, the same kind of value whose mean (a summary's ``"mean"``, or the number
-    itself) is within ``tolerance`` of the kept one, relative. Crash sites and offsets are not compared then."""
-    if not tolerance or type(fresh) is not type(kept):
-        return fresh == kept
-    if isinstance(fresh, list):
-        return len(fresh) == len(kept) and all(_close(f, k, tolerance) for f, k in zip(fresh, kept))
-    if isinstance(fresh, dict):
-        fresh, kept = fresh.get("mean"), kept.get("mean")
-    if isinstance(fresh, int | float) and isinstance(kept, int | float):
-        return abs(fresh - kept) <= tolerance * abs(kept)
-    return fresh == kept
+def _mean(value) -> float | None:
+    """The number a row stands for: a summary's ``"mean"``, or the value itself."""
+    value = value.get("mean") if isinstance(value, dict) else value
+    return float(value) if isinstance(value, int | float) and not isinstance(value, bool) else None
+
+
+def _moved(fresh, runs: list) -> float | None:
+    """How far seed 0's fresh row moved from the file's, in units of what another CPU may move it: the larger of
+    :data:`CROSS_CPU` of the kept value and the spread of the row over seeds (a row whose seeds scatter widely,
+    such as DAgger with the demos' labels, is chaotic: rounding moves it as a new seed would). None if not numbers."""
+    means = [_mean(run) for run in runs]
+    now = _mean(fresh)
+    if now is None or None in means:
+        return None
+    allowed = max(CROSS_CPU * abs(means[0]), float(np.std(means)))
+    return abs(now - means[0]) / allowed if allowed else float(now != means[0]) * np.inf
 
 
 def check(names: list[str]) -> int:
     """Recompute seed 0 of each named control, print its verdict and seconds, return 1 if any differs from the file.
 
     On the machine that computed a control (the same :func:`fingerprint`) every number must match to the last
-    digit. On another, each row's mean must be within :data:`CROSS_CPU` of the file's, relative: a change of code
-    that matters moves more than that, another CPU's rounding moved less (measured with ``ATEN_CPU_CAPABILITY``)."""
+    digit. On another, each row's mean may move by :data:`CROSS_CPU` of the file's, or by the row's spread over
+    seeds if that is larger (:func:`_moved`): a change of code that matters moves more, another CPU's rounding
+    moved less (measured with ``ATEN_CPU_CAPABILITY=default``, the README's Development section)."""
     data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {}
     stored, here = data.get("controls", {}), fingerprint()
     stale = []
     for name in names:
         start = time.perf_counter()
         fresh = json.loads(json.dumps(measure(name, seeds=SEEDS[:1])))  # as the file holds it: lists, str keys
-        kept = {row: runs[:1] for row, runs in stored.get(name, {}).items()}
+        kept = stored.get(name, {})
         same = data.get("fingerprints", {}).get(name) == here
-        tolerance = 0.0 if same else CROSS_CPU
-        bad = [row for row in [*fresh, *(r for r in kept if r not in fresh)]
-               if row not in fresh or row not in kept or not _close(fresh[row], kept[row], tolerance)]
-        verdict = ("matches" if same else f"matches within {CROSS_CPU:.0%} (another CPU than the file's)") \
-            if not bad else f"differs at rows {bad}" if name in stored else "is not in the file"
+        moved = {row: None if same or row not in kept else _moved(fresh[row][0], kept[row]) for row in fresh}
+        bad = [row for row in [*fresh, *(r for r in kept if r not in fresh)] if row not in fresh or row not in kept
+               or (fresh[row] != kept[row][:1] if moved[row] is None else moved[row] > 1)]
+        worst = max((m for m in moved.values() if m is not None), default=0.0)
+        verdict = ("matches" if same else f"matches on another CPU than the file's (moved {worst:.2f} of what "
+                   "it may)") if not bad else f"differs at rows {bad}" if name in stored else "is not in the file"
         print(f"{name}: {verdict} ({time.perf_counter() - start:.0f} s)", flush=True)
         stale += [name] if bad else []
     if stale:

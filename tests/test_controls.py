@@ -9,15 +9,16 @@ from flappy import controls, measures
 
 
 def tiny_control(seed: int) -> dict:
-    """A control that costs nothing: two rows, one a summary-like dict, one a plain number."""
-    return {"a row": {"mean": 10.0 + seed, "where": {"cap": 1}}, "another row": 0.5 * seed}
+    """A control that costs nothing: two rows, one a summary-like dict, one a plain number; seeds barely differ."""
+    return {"a row": {"mean": 100.0 + 0.1 * seed, "where": {"cap": 1}}, "another row": 0.5 * seed}
 
 
 @pytest.fixture
 def tiny_file(tmp_path, monkeypatch):
-    """A copy of the committed file with ``tiny``'s rows in it, and ``tiny`` among the controls."""
+    """A copy of the committed file with ``tiny``'s rows in it, made on this machine, and ``tiny`` a control."""
     data = json.loads(controls.PATH.read_text(encoding="utf-8"))
     data["controls"]["tiny"] = {row: [tiny_control(s)[row] for s in controls.SEEDS] for row in tiny_control(0)}
+    data.setdefault("fingerprints", {})["tiny"] = controls.fingerprint()
     path = tmp_path / "controls.json"
     path.write_text(json.dumps(data, indent=1), encoding="utf-8")
     monkeypatch.setitem(controls.CONTROLS, "tiny", tiny_control)
@@ -57,10 +58,23 @@ def test_on_the_files_own_machine_every_digit_must_match(tiny_file, capsys):
 def test_on_another_cpu_a_mean_within_the_tolerance_matches_and_a_larger_move_does_not(tiny_file, capsys):
     nudged(tiny_file, 0.01, "another machine")
     assert controls.main(["--check", "tiny"]) == 0
-    assert "tiny: matches within 5% (another CPU than the file's)" in capsys.readouterr().out
+    assert "tiny: matches on another CPU than the file's (moved 0." in capsys.readouterr().out
     nudged(tiny_file, 0.10, "another machine")
     assert controls.main(["--check", "tiny"]) == 1
     assert "tiny: differs at rows ['a row']" in capsys.readouterr().out
+
+
+def test_a_chaotic_row_may_move_by_its_spread_over_seeds_on_another_cpu(tiny_file, capsys):
+    path, data = tiny_file
+    data["controls"]["tiny"]["a row"] = [{"mean": m} for m in (600.0, 900.0, 300.0, 900.0, 300.0)]  # std 253
+    data["fingerprints"]["tiny"] = "another machine"
+    path.write_text(json.dumps(data, indent=1), encoding="utf-8")
+    fresh = {"a row": {"mean": 600.0 - 250}, "another row": 0.0}  # seed 0 moved by 250, within the spread
+    controls.CONTROLS["tiny"] = lambda seed: fresh  # the fixture's monkeypatch restores CONTROLS
+    assert controls.main(["--check", "tiny"]) == 0
+    fresh["a row"] = {"mean": 600.0 - 300}  # beyond the spread
+    assert controls.main(["--check", "tiny"]) == 1
+    assert "differs at rows ['a row']" in capsys.readouterr().out
 
 
 def test_the_fingerprint_is_the_same_run_after_run():
