@@ -176,24 +176,28 @@ def _mean(value) -> float | None:
 
 
 def _moved(fresh, runs: list) -> float | None:
-    """How far seed 0's fresh row moved from the file's, in units of what another CPU may move it: the larger of
-    :data:`CROSS_CPU` of the kept value and the spread of the row over seeds (a row whose seeds scatter widely,
-    such as DAgger with the demos' labels, is chaotic: rounding moves it as a new seed would). None if not numbers."""
+    """How far seed 0's fresh row moved, in units of what another CPU may move it (above 1: too far), or None if
+    the row holds no numbers. It may stay within :data:`CROSS_CPU` of the file's seed-0 value, or, for a row whose
+    seeds scatter (DAgger with the demos' labels is chaotic: rounding moves it as a new seed would), within two of
+    the other seeds' spreads of their mean: whichever allows more."""
     means = [_mean(run) for run in runs]
     now = _mean(fresh)
     if now is None or None in means:
         return None
-    allowed = max(CROSS_CPU * abs(means[0]), float(np.std(means)))
-    return abs(now - means[0]) / allowed if allowed else float(now != means[0]) * np.inf
+    near_seed = abs(now - means[0]) / (CROSS_CPU * abs(means[0])) if means[0] else np.inf * (now != means[0])
+    others = means[1:]  # seed 0 itself left out: a tampered seed 0 must not widen its own allowance
+    spread = 2 * float(np.std(others)) if others else 0.0
+    near_seeds = abs(now - float(np.mean(others))) / spread if spread else np.inf
+    return float(min(near_seed, near_seeds))
 
 
 def check(names: list[str]) -> int:
     """Recompute seed 0 of each named control, print its verdict and seconds, return 1 if any differs from the file.
 
     On the machine that computed a control (the same :func:`fingerprint`) every number must match to the last
-    digit. On another, each row's mean may move by :data:`CROSS_CPU` of the file's, or by the row's spread over
-    seeds if that is larger (:func:`_moved`): a change of code that matters moves more, another CPU's rounding
-    moved less (measured with ``ATEN_CPU_CAPABILITY=default``, the README's Development section)."""
+    digit. On another, each row's mean may move by :data:`CROSS_CPU`, or stay within two spreads over seeds
+    (:func:`_moved`): a change of code that matters moves more; another CPU's rounding moved less (measured with
+    ``ATEN_CPU_CAPABILITY=default``: at most 0.44 of the allowance, DAgger with the demos' labels)."""
     data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {}
     stored, here = data.get("controls", {}), fingerprint()
     stale = []

@@ -64,15 +64,15 @@ def test_on_another_cpu_a_mean_within_the_tolerance_matches_and_a_larger_move_do
     assert "tiny: differs at rows ['a row']" in capsys.readouterr().out
 
 
-def test_a_chaotic_row_may_move_by_its_spread_over_seeds_on_another_cpu(tiny_file, capsys):
+def test_a_chaotic_row_may_move_within_two_spreads_of_the_other_seeds_on_another_cpu(tiny_file, capsys):
     path, data = tiny_file
-    data["controls"]["tiny"]["a row"] = [{"mean": m} for m in (600.0, 900.0, 300.0, 900.0, 300.0)]  # std 253
+    data["controls"]["tiny"]["a row"] = [{"mean": m} for m in (600.0, 900.0, 300.0, 900.0, 300.0)]  # others: 600 ± 300
     data["fingerprints"]["tiny"] = "another machine"
     path.write_text(json.dumps(data, indent=1), encoding="utf-8")
-    fresh = {"a row": {"mean": 600.0 - 250}, "another row": 0.0}  # seed 0 moved by 250, within the spread
+    fresh = {"a row": {"mean": 600.0 - 250}, "another row": 0.0}  # seed 0 moved by 250: within two spreads
     controls.CONTROLS["tiny"] = lambda seed: fresh  # the fixture's monkeypatch restores CONTROLS
     assert controls.main(["--check", "tiny"]) == 0
-    fresh["a row"] = {"mean": 600.0 - 300}  # beyond the spread
+    fresh["a row"] = {"mean": 600.0 + 700}  # beyond two spreads of the other seeds' mean
     assert controls.main(["--check", "tiny"]) == 1
     assert "differs at rows ['a row']" in capsys.readouterr().out
 
@@ -123,7 +123,7 @@ def test_wall_share_needs_commit_states():
 def test_a_tampered_real_control_is_reported(tmp_path, monkeypatch, capsys):
     data = json.loads(controls.PATH.read_text(encoding="utf-8"))
     row = "hard, unimodal demos (always the upper gap)"
-    data["controls"]["unimodal"][row][0]["mean"] += 1
+    data["controls"]["unimodal"][row][0]["mean"] /= 2  # beyond another CPU's allowance too, so any machine says so
     path = tmp_path / "controls.json"
     path.write_text(json.dumps(data), encoding="utf-8")
     monkeypatch.setattr(controls, "PATH", path)
