@@ -56,6 +56,11 @@ WRONG_TRAP = {
     "all_wrong": ({"a": "A", "b": 150, "c": "D"}, "0 of your 3 answers are right"),
     "wrong_with_its_reason": ({"a": "B - two modes", "b": "150 px, the upper opening", "c": "C"}, "centre of one"),
     "wrong_letter_in_words": ({"a": "A (always the upper)", "b": 225, "c": "C"}, "(a) A is wrong"),
+    # the right letter with another option's reason: a TA gives no point
+    "right_letter_random_reason": ({"a": "B", "b": 225, "c": "C: through one of the two openings, chosen at random"},
+                                   "your words give D's reason"),
+    "right_letter_noisy_reason": ({"a": "B, they are spread evenly: the expert is noisy", "b": 225, "c": "C"},
+                                  "your words give C's reason"),
     "missing_key": ({"a": "B", "b": 225}, 'keys "a", "b" and "c"'),
     "two_values": (("B", 225), "got 2 values"),
     "raises": (lambda: 1 / 0, "ZeroDivisionError"),

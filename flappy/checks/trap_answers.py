@@ -104,6 +104,30 @@ def _letter(question: str, answer: Any) -> str | None:
     return chosen.pop() if len(chosen) == 1 else None
 
 
+_STOP = frozenset("""a an and answer are as at be because by choice for from i in is it its letter my of on option
+or so than that the their them then they think this to was with""".split())
+
+
+def _words(text: str) -> set[str]:
+    """The content words of ``text``, lower-case, a plural's s dropped: what a reason says, not how."""
+    words = (word.lower() for word in re.findall(r"[A-Za-z]+", text))
+    return {word[:-1] if len(word) > 3 and word.endswith("s") else word for word in words} - _STOP - set("abcd")
+
+
+def _contradiction(question: str, letter: str, answer: Any) -> str | None:
+    """Feedback when the words around a letter give another option's reason ("C: through one opening at random"):
+    a TA gives no point for the right letter with the wrong idea. None when the words fit the letter, or are few."""
+    if not isinstance(answer, str):
+        return None
+    said = _words(answer)
+    fit = {option: len(said & _words(text)) for option, text in QUESTIONS[question].items()}
+    other = max((o for o in fit if o != letter), key=fit.get)
+    if fit[other] - fit[letter] < 2:
+        return None
+    return (f"your letter is {letter}, but your words give {other}'s reason ({QUESTIONS[question][other]!r}). "
+            f"Keep the letter and the reason that goes with it, or the letter alone.")
+
+
 def _unread_letter(question: str, answer: Any) -> str:
     shown = kind(answer) if not isinstance(answer, str) else repr(answer[:40])
     return (
@@ -191,7 +215,8 @@ def check_trap_answers(*args: Any) -> str:
             f"(b) {kind(answers['b']) if not isinstance(answers['b'], str) else repr(answers['b'][:40])} holds "
             "no number; give one number, the height in px, such as 100"
         ))
-    feedback = {question: _FEEDBACK.get((question, letter)) for question, letter in letters.items() if letter}
+    feedback = {question: _FEEDBACK.get((question, letter)) or _contradiction(question, letter, answers[question])
+                for question, letter in letters.items() if letter}
     if px is not None:
         feedback["b"] = _height_feedback(px)
     shown = {"a": letters["a"], "b": None if px is None else f"{px:g} px", "c": letters["c"]}
