@@ -20,6 +20,7 @@ OUTPUT_TIMEOUT = 60
 # machine; the README's Speed section). Everything else follows in pytest's order.
 LONGEST_FIRST = (
     "tests/test_slides_browser.py",  # one group (a module-scoped browser and server): about 120 s
+    "test_every_control_of_the_committed_file_is_current",  # controls --check, seed 0 of every control: ~7 min
     "tests/test_figures.py::test_committed_figures_match_the_code",  # heads the trained-once group: about 60 s
     "notebooks/07_escaping_the_trap.ipynb",
     "test_run_all_on_an_untouched_student_copy_completes[07",
@@ -41,6 +42,26 @@ LONGEST_FIRST = (
 )
 
 
+KERNEL_STARTS = 3  # nbval's kernel starts tried before one that dies at start-up is a failure
+
+
+def _retrying_kernel_start(setup):
+    """nbval's notebook setup, started again when its kernel died before answering ``kernel_info``.
+
+    That is jupyter_client's port race (ports picked free, released, then bound by the kernel; another
+    process can take one in between: jupyter/jupyter_client#487), not the notebook: no cell has run yet.
+    tests/test_student_copies_run.py retries its own kernels the same way.
+    """
+    def start(self):
+        for attempt in range(1, KERNEL_STARTS + 1):
+            try:
+                return setup(self)
+            except RuntimeError as error:
+                if "before replying to kernel_info" not in str(error) or attempt == KERNEL_STARTS:
+                    raise
+    return start
+
+
 def pytest_configure(config):
     # One torch thread a process: the workers (one per core) and their kernels would otherwise each start a
     # thread per core and spin against each other. fb.train and fb.evaluate use one thread anyway.
@@ -49,6 +70,13 @@ def pytest_configure(config):
     os.environ.setdefault("TQDM_DISABLE", "1")
     # Plots render through the inline backend as PNG, which nbval does not compare.
     os.environ.setdefault("MPLBACKEND", "module://matplotlib_inline.backend_inline")
+    try:
+        from nbval.plugin import IPyNbFile
+    except ImportError:  # the package alone, without the dev tools
+        return
+    if not getattr(IPyNbFile.setup, "retries_kernel_start", False):
+        IPyNbFile.setup = _retrying_kernel_start(IPyNbFile.setup)
+        IPyNbFile.setup.retries_kernel_start = True
 
 
 def _shares_state_within_its_file(item: pytest.Item) -> bool:
