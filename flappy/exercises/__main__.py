@@ -88,7 +88,11 @@ def run(argv: list[str] | None) -> int:
         _report(done, args.nbgrader, "a lecturer's edit")
         print(f"wrote the nbgrader course {args.nbgrader.as_posix()}/: nbgrader_config.py and {len(done.sources)} "
               f"assignment(s) in source/: {', '.join(p.parent.name for p in done.sources)}")
-        return 1 if done.unreadable or done.blocked else 0
+        if done.problems:
+            print(f"{len(done.problems)} problem(s) with the course:", file=sys.stderr)
+            for problem in done.problems:
+                print(f"  {problem}", file=sys.stderr)
+        return 1 if done.unreadable or done.blocked or done.problems else 0
     if args.check and args.force:
         parser.error("--check writes nothing, so --force means nothing with it")
     if args.strict and not args.check:

@@ -31,6 +31,7 @@ class Written:
     unreadable: list[tuple[Path, str]] = field(default_factory=list)  # kept, but they cannot be opened
     blocked: list[Path] = field(default_factory=list)  # a folder sits where a file should go
     sources: list[Path] = field(default_factory=list)  # the nbgrader course: its source notebooks
+    problems: list[str] = field(default_factory=list)  # the nbgrader course: lectures misnamed, answers leaked
 
 
 def _hash(target: Path) -> str | None:

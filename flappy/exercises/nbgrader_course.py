@@ -46,8 +46,17 @@ from pathlib import Path
 from nbformat import NotebookNode
 from nbformat.v4 import new_code_cell
 
+from flappy.exercises.confine import lecture_name_problems, require_apart, require_inside, require_lecture_folder
 from flappy.exercises.keep import Written, discard, place
-from flappy.exercises.manifest import Backups, Generated, read_manifest, write_manifest
+from flappy.exercises.manifest import (
+    BACKUP_FOLDER,
+    COURSE,
+    MANIFEST_NAME,
+    Backups,
+    Generated,
+    read_manifest,
+    write_manifest,
+)
 from flappy.exercises.notebooks import (
     dumps,
     ensure_ids,
@@ -59,7 +68,6 @@ from flappy.exercises.notebooks import (
     text_hash,
 )
 from flappy.exercises.strip import has_markers, strip_cell, without_lecturer_cells
-from flappy.exercises.sync import require_apart
 
 COURSE_ID = "flappy-bc"
 EXECUTE_TIMEOUT = 600  # seconds per cell; notebook 07 trains for about 30 s, its DAgger cell for about 50 s
@@ -252,7 +260,8 @@ def update_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = 
     by hand is kept (with ``force``: saved into ``course_dir/.backup/`` first), and
     the assignment of a lecture notebook that is gone is removed on the same
     terms. Nothing else in ``course_dir`` (release, submitted, autograded, the
-    gradebook) is touched.
+    gradebook) is touched, and nothing at all when a path it would write
+    leads out of ``course_dir`` (:mod:`flappy.exercises.confine`).
 
     Returns:
         what was written, kept, backed up and removed; ``sources``: the source
@@ -261,6 +270,7 @@ def update_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = 
     src_dir, course_dir = Path(src_dir), Path(course_dir)
     require_dir(src_dir)
     require_apart(src_dir, course_dir, "--nbgrader")
+    require_lecture_folder(src_dir)
     lectures = require_lectures(src_dir)
     planned: dict[str, tuple[str, str]] = {}  # path in the course -> (text, hash of its lecture notebook)
     for path in lectures:
@@ -271,9 +281,10 @@ def update_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = 
         planned[f"source/{path.stem}/{path.name}"] = (text, file_hash(path))
     assignments = [name.split("/")[1] for name in planned]
     planned["nbgrader_config.py"] = (config_text(assignments), "")
+    old = read_manifest(course_dir, COURSE)
+    require_inside(course_dir, [course_dir / n for n in (BACKUP_FOLDER, MANIFEST_NAME, *planned, *old)])
     course_dir.mkdir(parents=True, exist_ok=True)
-    old = read_manifest(course_dir)
-    entries, done, backups = dict(old), Written(), Backups(course_dir)
+    entries, done, backups = dict(old), Written(problems=lecture_name_problems(src_dir)), Backups(course_dir)
     for name, (text, source_hash) in planned.items():
         target = course_dir / name
         target.parent.mkdir(parents=True, exist_ok=True)
@@ -285,7 +296,7 @@ def update_course(src_dir: Path | str, course_dir: Path | str, *, force: bool = 
             del entries[name]
             with contextlib.suppress(OSError):
                 target.parent.rmdir()  # its folder, if nothing else is in it
-    write_manifest(course_dir, entries, COURSE_ABOUT)
+    write_manifest(course_dir, entries, COURSE_ABOUT, COURSE)
     done.sources = [course_dir / name for name in planned if name.startswith("source/")]
     return done
 

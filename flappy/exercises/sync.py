@@ -21,7 +21,8 @@ A generated copy whose lecture notebook is gone is removed. Every copy is
 written atomically (:mod:`flappy.files`), and the file is hashed again right
 before the replace: a save that lands in between is kept, never overwritten.
 The lecture folder itself is never written: a destination that is, or
-contains, the lecture folder is refused.
+contains, the lecture folder is refused, and so is every path that a symlink
+leads out of the destination (:mod:`flappy.exercises.confine`).
 
 The check's rule: a copy the tool wrote (its hash is the manifest's) whose
 lecture then changed is *stale*, a problem; a filled-in copy is a student's
@@ -35,9 +36,18 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from flappy.exercises.confine import lecture_name_problems, require_apart, require_inside, require_lecture_folder
 from flappy.exercises.keep import Written, discard, place, state_of, unreadable
 from flappy.exercises.leaks import find_leaks
-from flappy.exercises.manifest import MANIFEST_NAME, Backups, Generated, backup_hint, read_manifest, write_manifest
+from flappy.exercises.manifest import (
+    BACKUP_FOLDER,
+    MANIFEST_NAME,
+    Backups,
+    Generated,
+    backup_hint,
+    read_manifest,
+    write_manifest,
+)
 from flappy.exercises.notebooks import (
     STUDENT_FOLDER,
     file_hash,
@@ -65,23 +75,6 @@ def student_dir(src_dir: Path | str, dst_dir: Path | str | None) -> Path:
     return Path(src_dir) / STUDENT_FOLDER if dst_dir is None else Path(dst_dir)
 
 
-def require_apart(src_dir: Path, dst_dir: Path, name: str = "--dst") -> None:
-    """A ValueError when ``dst_dir`` is the lecture folder, contains it, or lies inside it (but for SRC/exercises).
-
-    The lecture notebooks are the one thing the tool must never write: the
-    copies go to their own folder, by default ``SRC/exercises``.
-    """
-    src, dst = src_dir.resolve(), dst_dir.resolve()
-    default = (src / STUDENT_FOLDER).resolve()
-    if dst == src or src.is_relative_to(dst):
-        where = "is" if dst == src else "contains"
-        raise ValueError(f"{name} {dst_dir.as_posix()} {where} the lecture folder {src_dir.as_posix()}, which this "
-                         f"tool never writes; pass a folder of its own, for example {default.as_posix()}")
-    if dst.is_relative_to(src) and not dst.is_relative_to(default):
-        raise ValueError(f"{name} {dst_dir.as_posix()} lies inside the lecture folder {src_dir.as_posix()}; the "
-                         f"student copies go to {(src_dir / STUDENT_FOLDER).as_posix()} or a folder outside it")
-
-
 def write_student_copies(
     src_dir: Path | str, dst_dir: Path | str | None = None, *, force: bool = False, now: float | None = None
 ) -> Written:
@@ -106,14 +99,17 @@ def write_student_copies(
     dst_dir = student_dir(src_dir, dst_dir)
     require_dir(src_dir)
     require_apart(src_dir, dst_dir)
+    require_lecture_folder(src_dir)
     sources = require_lectures(src_dir)
-    dst_dir.mkdir(parents=True, exist_ok=True)
     old = read_manifest(dst_dir)
+    texts = {path: student_text(path)[0] for path in sources}
+    require_inside(dst_dir, [dst_dir / BACKUP_FOLDER, dst_dir / MANIFEST_NAME, *(dst_dir / p.name for p in sources),
+                             *(dst_dir / name for name in old)])
+    dst_dir.mkdir(parents=True, exist_ok=True)
     entries = dict(old)
     done = Written()
     backups = Backups(dst_dir, now)
-    for path in sources:
-        text, _ = student_text(path)
+    for path, text in texts.items():
         if place(dst_dir / path.name, text, old.get(path.name), done, backups, force):
             entries[path.name] = Generated(file_hash(path), text_hash(text))
     names = {p.name for p in sources}
@@ -148,8 +144,9 @@ def check_student_copies(
     dst_dir = student_dir(src_dir, dst_dir)
     require_dir(src_dir)
     require_apart(src_dir, dst_dir)
+    require_lecture_folder(src_dir)
     sources = require_lectures(src_dir)
-    checked = Checked()
+    checked = Checked(problems=lecture_name_problems(src_dir))
     entries = read_manifest(dst_dir) if dst_dir.is_dir() else {}
     mine = checked.problems if strict else checked.students
     for path in sources:
