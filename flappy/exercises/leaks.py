@@ -12,7 +12,7 @@ from typing import Any
 
 from nbformat import NotebookNode
 
-from flappy.exercises.strip import MARKER_RE, Region, lecturer_only
+from flappy.exercises.strip import MARKER_RE, Region, lecturer_only, near_miss
 
 MIN_LEAK_LENGTH = 8  # shorter solution lines ("return x") are too common to count as a leak
 
@@ -73,7 +73,7 @@ def find_leaks(student: NotebookNode, regions: list[Region], name: str = "notebo
         texts += [(f"{name}: cell {index}{', ' + where if where else ''}", text) for where, text in _cell_texts(cell)]
     for where, text in texts:
         for number, line in enumerate(text.split("\n"), start=1):
-            if MARKER_RE.match(line):
+            if MARKER_RE.match(line) or near_miss(line):
                 problems.append(f"{where}, line {number} still has a solution marker: {line.strip()!r}")
             elif line.strip() in answers:
                 problems.append(

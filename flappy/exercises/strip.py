@@ -7,6 +7,9 @@ An answer sits between two marker lines (nbgrader's, at any indentation)::
     ### END SOLUTION
 
 The text after ``BEGIN SOLUTION`` (an optional ``:`` first) describes the task.
+A line that only looks like a marker (``# BEGIN SOLUTION``, ``### begin
+solution``, ``### END SOLUTION: done``) is refused with its line number: its
+answer would otherwise reach the students.
 In the student copy the region becomes, at the marker's indentation:
 
 - in a code cell: ``raise NotImplementedError("Exercise N.k: <description>")``;
@@ -49,6 +52,8 @@ END = "### END SOLUTION"
 BEGIN_RE = re.compile(r"^(?P<indent>[ \t]*)### BEGIN SOLUTION(?P<rest>(?:[\s:-].*)?)$")
 END_RE = re.compile(r"^[ \t]*### END SOLUTION\s*$")
 MARKER_RE = re.compile(r"^[ \t]*### (BEGIN|END) SOLUTION")
+# Anything a reader (or nbgrader, which matches "BEGIN SOLUTION" anywhere in a line) could take for a marker.
+NEAR_MARKER_RE = re.compile(r"\b(BEGIN|END)[ \t_-]*SOLUTION", re.IGNORECASE)
 LECTURER_TAG = "lecturer"
 HARNESS_TAG = "harness"
 PRESENTER_PREFIXES = ("**Presenter", "Presenter:")
@@ -74,6 +79,20 @@ def lecturer_only(cell: NotebookNode) -> str | None:
     if cell.get("cell_type") == "markdown" and cell.get("source", "").lstrip().startswith(PRESENTER_PREFIXES):
         return "a Markdown presenter note"
     return None
+
+
+def near_miss(line: str) -> bool:
+    """Whether ``line`` looks like a solution marker (one ``#``, lower case, text after END) but is none."""
+    return bool(NEAR_MARKER_RE.search(line)) and not (BEGIN_RE.match(line) or END_RE.match(line))
+
+
+def _refuse_near_miss(line: str, where: str, number: int) -> None:
+    if near_miss(line):
+        raise ValueError(
+            f"{where}, line {number}: {line.strip()!r} looks like a solution marker but is not one, so its answer "
+            f"would reach the students; write the markers on lines of their own, exactly {BEGIN!r} (a description "
+            f"may follow) and {END!r}"
+        )
 
 
 def _description(rest: str) -> str:
@@ -113,6 +132,7 @@ def strip_cell(source: str, cell_type: str, number: int, first_k: int, where: st
     i = 0
     while i < len(lines):
         line = lines[i]
+        _refuse_near_miss(line, where, i + 1)
         if END_RE.match(line):
             raise ValueError(f"{where}, line {i + 1}: {END!r} without a {BEGIN!r} above it")
         begin = BEGIN_RE.match(line)
@@ -124,6 +144,7 @@ def strip_cell(source: str, cell_type: str, number: int, first_k: int, where: st
         body: list[str] = []
         i += 1
         while i < len(lines) and not END_RE.match(lines[i]):
+            _refuse_near_miss(lines[i], where, i + 1)
             if BEGIN_RE.match(lines[i]):
                 raise ValueError(
                     f"{where}, line {i + 1}: a new {BEGIN!r} before the {END!r} of line {start + 1}"
@@ -141,8 +162,8 @@ def strip_cell(source: str, cell_type: str, number: int, first_k: int, where: st
 
 
 def has_markers(cell: NotebookNode) -> bool:
-    """Whether any line of the cell's source is a solution marker."""
-    return any(MARKER_RE.match(line) for line in cell.source.split("\n"))
+    """Whether any line of the cell's source is a solution marker, or looks like one."""
+    return any(MARKER_RE.match(line) or near_miss(line) for line in cell.source.split("\n"))
 
 
 def without_lecturer_cells(nb: NotebookNode) -> NotebookNode:
