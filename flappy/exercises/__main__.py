@@ -5,8 +5,10 @@ Usage::
     python -m flappy.exercises                   # write notebooks/exercises/; a student's edits are kept
     python -m flappy.exercises --force           # replace edited copies too, after a backup into .backup/
     python -m flappy.exercises --check           # exit 1 if a copy is stale, missing or broken, or leaks an answer
+                                                 # (a complete definition its checker accepts counts too)
     python -m flappy.exercises --check --strict  # also exit 1 on edited copies and unknown notebooks
-    python -m flappy.exercises --nbgrader DIR    # write the nbgrader course into DIR (a lecturer's edits are kept)
+    python -m flappy.exercises --nbgrader DIR    # write the nbgrader course into DIR, outside SRC (a lecturer's
+                                                 # edits are kept); exit 1 if a release leaks an answer
 
 Exit status: 0 done, 1 problems found (or an unexpected failure), 2 a bad
 argument or a file that cannot be read or written, 130 interrupted.
@@ -19,6 +21,7 @@ import sys
 from pathlib import Path
 
 from flappy import arguments, files
+from flappy.exercises.answers import course_leaks
 from flappy.exercises.keep import Written
 from flappy.exercises.nbgrader_course import update_course
 from flappy.exercises.notebooks import DEFAULT_SRC, lecture_notebooks
@@ -85,6 +88,7 @@ def run(argv: list[str] | None) -> int:
         except (FileNotFoundError, ValueError) as err:
             print(f"{PROG}: error: {err}", file=sys.stderr)
             return 2
+        done.problems += course_leaks(lecture_notebooks(args.src), done.sources)
         _report(done, args.nbgrader, "a lecturer's edit")
         print(f"wrote the nbgrader course {args.nbgrader.as_posix()}/: nbgrader_config.py and {len(done.sources)} "
               f"assignment(s) in source/: {', '.join(p.parent.name for p in done.sources)}")

@@ -36,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from flappy.exercises.answers import copy_leaks
 from flappy.exercises.confine import lecture_name_problems, require_apart, require_inside, require_lecture_folder
 from flappy.exercises.keep import Written, discard, place, state_of, unreadable
 from flappy.exercises.leaks import find_leaks
@@ -51,6 +52,7 @@ from flappy.exercises.manifest import (
 from flappy.exercises.notebooks import (
     STUDENT_FOLDER,
     file_hash,
+    read_notebook,
     reads_notebook,
     require_dir,
     require_lectures,
@@ -137,8 +139,10 @@ def check_student_copies(
     Returns:
         ``problems``, one readable line each (empty when in sync): missing or stale
         copies, copies that cannot be opened, an outdated manifest, unbalanced
-        markers in a lecture notebook, and answer text or lecturer-only cells in a
-        generated copy; and ``students``: the edited or foreign notebooks left alone.
+        markers in a lecture notebook, answer text or lecturer-only cells in a
+        generated copy, and complete definitions there that a checker accepts
+        (:mod:`flappy.exercises.answers`); and ``students``: the edited or foreign
+        notebooks left alone.
     """
     src_dir = Path(src_dir)
     dst_dir = student_dir(src_dir, dst_dir)
@@ -149,12 +153,14 @@ def check_student_copies(
     checked = Checked(problems=lecture_name_problems(src_dir))
     entries = read_manifest(dst_dir) if dst_dir.is_dir() else {}
     mine = checked.problems if strict else checked.students
+    lectures, copies = {}, {}
     for path in sources:
         target = dst_dir / path.name
         shown = target.as_posix()
         try:
             text, regions = student_text(path)
-            checked.problems += find_leaks(reads_notebook(text), regions, shown)
+            lectures[shown], copies[shown] = read_notebook(path), reads_notebook(text)
+            checked.problems += find_leaks(copies[shown], regions, shown)
         except ValueError as err:
             checked.problems.append(f"{path.as_posix()}: {err}")
             continue
@@ -216,5 +222,6 @@ def check_student_copies(
         if not (dst_dir / name).exists():
             checked.problems.append(f"{dst_dir.as_posix()}/{MANIFEST_NAME}: lists {name}, which is gone; "
                                     f"run {REGENERATE}")
+    checked.problems += copy_leaks(lectures, copies)
     return checked
 
