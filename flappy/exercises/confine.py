@@ -12,6 +12,7 @@ notebooks of SRC that would silently get no copy or share a number.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -64,11 +65,17 @@ def require_inside(folder: Path, targets: Iterable[Path]) -> None:
             )
 
 
+def _renamed(stem: str) -> str:
+    """A lecture name close to ``stem``: ``08-new topic`` -> ``08_new_topic.ipynb``."""
+    words = re.sub(r"[^0-9A-Za-z]+", "_", stem).strip("_") or "topic"
+    return f"{words}.ipynb" if LECTURE_RE.match(f"{words}.ipynb") else f"NN_{words}.ipynb"
+
+
 def lecture_name_problems(src_dir: Path) -> list[str]:
     """The notebooks of ``src_dir`` that get no copy (not ``NN_topic.ipynb``) or share a number with another."""
     problems = [
         f"{path.as_posix()}: not named NN_topic.ipynb (digits, an underscore, a topic), so it gets no student copy "
-        "and no assignment; rename it (for example 08_new_topic.ipynb) or move it out of the lecture folder"
+        f"and no assignment; rename it (for example {_renamed(path.stem)}) or move it out of the lecture folder"
         for path in sorted(Path(src_dir).glob("*.ipynb"))
         if not LECTURE_RE.match(path.name) and not path.name.startswith(".") and not path.is_dir()
     ]

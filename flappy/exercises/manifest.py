@@ -77,9 +77,9 @@ def bad_name(name: str, kind: str) -> str | None:
     """What is wrong with a manifest entry's name, or None for a path inside the folder that this kind writes."""
     parts = name.split("/")
     if not name or "\\" in name or name.startswith("/") or ":" in parts[0] or {"", ".", ".."} & set(parts):
-        return "is not a path inside the folder"
+        return "is not a path inside"
     if kind == STUDENT_COPIES and (len(parts) > 1 or not name.endswith(".ipynb")):
-        return "is not the file name of a notebook"
+        return "is not the file name of a notebook in"
     return None
 
 
