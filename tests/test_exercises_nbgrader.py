@@ -112,12 +112,25 @@ def test_the_course_is_deterministic_and_covers_every_exercise(tmp_path, capsys)
 # End to end: real nbgrader generates, autogrades and validates the course.
 
 
-def _path_with_this_python() -> str:
-    return f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}"
+def test_the_docs_first_command_works_with_the_environment_not_activated(tmp_path):
+    """nbgrader calls `alembic` from PATH; without the course's PATH fix the gradebook has no version table."""
+    import sqlite3
+
+    write_course(NOTEBOOKS, tmp_path)
+    nbgrader(tmp_path, "db", "student", "add", "s1")
+    tables = {row[0] for row in sqlite3.connect(tmp_path / "gradebook.db").execute(
+        "SELECT name FROM sqlite_master WHERE type = 'table'")}
+    assert "alembic_version" in tables and "student" in tables
+
+
+def _path_without_this_python() -> str:
+    """PATH as a lecturer's shell has it with the environment not activated: the course's config must cope."""
+    here = str(Path(sys.executable).parent)
+    return os.pathsep.join(d for d in os.environ.get("PATH", "").split(os.pathsep) if d and d != here)
 
 
 def nbgrader(course: Path, *args: str) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PATH=_path_with_this_python())
+    env = dict(os.environ, PATH=_path_without_this_python())
     done = subprocess.run(
         [sys.executable, "-m", "nbgrader", *args], cwd=course, capture_output=True, text=True, env=env,
         timeout=NBGRADER_TIMEOUT,
@@ -214,7 +227,9 @@ def test_nbgrader_grades_blank_wrong_and_right_submissions(tmp_path, monkeypatch
     pytest.importorskip("nbgrader")
     from nbgrader.api import Gradebook
 
-    monkeypatch.setenv("PATH", _path_with_this_python())  # the gradebook runs `alembic` from this environment
+    # not activated, as a lecturer may type it: the course's config puts the environment's bin on PATH for
+    # the gradebook's `alembic` (monkeypatch restores PATH afterwards)
+    monkeypatch.setenv("PATH", _path_without_this_python())
 
     started = time.perf_counter()
     course, name = tmp_path / "course", f"{assignment}.ipynb"

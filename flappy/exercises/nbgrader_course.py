@@ -216,8 +216,15 @@ jupyter_client starts with the Python running nbgrader).
 
 import importlib.util
 import os
+import sys
 
 c = get_config()  # noqa: F821 (nbgrader provides it)
+
+# nbgrader runs `alembic` (the gradebook's version table) from PATH: this Python's own bin goes first, so
+# `.venv/bin/nbgrader ...` works as typed whether or not the environment is activated.
+BIN = os.path.dirname(sys.executable)
+if BIN not in os.environ.get("PATH", "").split(os.pathsep):
+    os.environ["PATH"] = BIN + os.pathsep + os.environ.get("PATH", "")
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 # The assignments, one per lecture notebook with exercises; `nbgrader generate_assignment NAME`
