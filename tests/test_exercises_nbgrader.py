@@ -319,3 +319,30 @@ def test_a_free_text_answer_is_graded_by_hand(tmp_path):
         submission = gb.find_submission("07_tiny", "ada")
         assert (submission.code_score, submission.max_code_score) == (POINTS["check_mse_minimiser"],) * 2
         assert submission.max_written_score == MANUAL_POINTS and submission.needs_manual_grade
+
+
+@pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::sqlalchemy.exc.SAWarning")  # nbgrader's gradebook, as on its command line
+def test_a_deleted_test_cell_is_put_back_graded_and_reported(tmp_path, monkeypatch):
+    """A TA grades the answer, not the missing test: the test comes back from source/, and the log says so."""
+    pytest.importorskip("nbgrader")
+    from nbgrader.api import Gradebook
+
+    monkeypatch.setenv("PATH", _path_without_this_python())
+    assignment = CHEAP[0]
+    course, name = tmp_path / "course", f"{assignment}.ipynb"
+    write_course(NOTEBOOKS, course)
+    api = _api(course)
+    _succeeded(api.generate_assignment(assignment), f"generate_assignment {assignment}")
+    source = nbformat.read(course / "source" / assignment / name, as_version=4)
+    answered = _answered(nbformat.read(course / "release" / assignment / name, as_version=4), source)
+    test = next(c for c in answered.cells if grading(c).get("grade") and not grading(c).get("solution"))
+    answered.cells.remove(test)
+    folder = course / "submitted" / "eve" / assignment
+    folder.mkdir(parents=True)
+    nbformat.write(answered, folder / name)
+    result = api.autograde(assignment, "eve")
+    _succeeded(result, f"autograde {assignment} --student eve")
+    assert f"the test cell {grading(test)['grade_id']} of {assignment} was deleted" in result["log"]
+    with Gradebook(f"sqlite:///{course / 'gradebook.db'}", course_id=COURSE_ID) as gb:
+        assert gb.find_submission(assignment, "eve").code_score == _points(source) > 0

@@ -252,9 +252,12 @@ if importlib.util.find_spec("flappy") is None:
     )
 
 # Released stubs are the student copies' (the exercise's label and task), not "# YOUR CODE HERE".
-from flappy.exercises.nbgrader_stubs import preprocessors  # noqa: E402
+from flappy.exercises.nbgrader_stubs import autograde_sanitizers, preprocessors  # noqa: E402
 
 c.GenerateAssignment.preprocessors = preprocessors()
+# A test cell a student deleted is put back and graded, with a warning, not silently scored 0.
+c.Autograde.sanitize_preprocessors = autograde_sanitizers()
+c.RestoreDeletedTests.source_dir = os.path.join(HERE, "source")
 '''
 
 
