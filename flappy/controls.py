@@ -197,7 +197,7 @@ def check(names: list[str]) -> int:
     On the machine that computed a control (the same :func:`fingerprint`) every number must match to the last
     digit. On another, each row's mean may move by :data:`CROSS_CPU`, or stay within two spreads over seeds
     (:func:`_moved`): a change of code that matters moves more; another CPU's rounding moved less (measured with
-    ``ATEN_CPU_CAPABILITY=default``: at most 0.44 of the allowance, DAgger with the demos' labels)."""
+    ``ATEN_CPU_CAPABILITY=default``: at most 0.56 of the allowance, DAgger with the demos' labels)."""
     data = json.loads(PATH.read_text(encoding="utf-8")) if PATH.exists() else {}
     stored, here = data.get("controls", {}), fingerprint()
     stale = []
