@@ -64,9 +64,11 @@ class RestoreDeletedTests(NbGraderPreprocessor):
         info = resources["nbgrader"]
         path = Path(self.source_dir) / info["assignment"] / f"{info['notebook']}.ipynb"
         source = nbformat.read(path, as_version=nbformat.NO_CONVERT)
+        present = {_grade_id(c) for c in nb.cells}
         for k, cell in enumerate(source.cells):
-            if not _is_test(cell) or _grade_id(cell) in {_grade_id(c) for c in nb.cells}:
+            if not _is_test(cell) or _grade_id(cell) in present:
                 continue
+            present.add(_grade_id(cell))
             before = [_grade_id(c) for c in source.cells[:k] if _grade_id(c)]
             at = next((i + 1 for i in reversed(range(len(nb.cells))) if _grade_id(nb.cells[i]) in before), 0)
             nb.cells.insert(at, copy.deepcopy(cell))
