@@ -54,8 +54,9 @@ WIDGET_CELLS = (f"() => [...document.querySelectorAll('.jp-Deck .jp-Cell')].flat
 def present(browser, url: str, path: Path, notes: bool = False) -> dict:
     """One lecture, as the module docstring says; returns its row (``problems`` lists what failed)."""
     problems: list[str] = []
-    widget_cells = sum(any(WIDGET in output.get("data", {}) for output in cell.get("outputs", []))
-                       for cell in json.loads(path.read_text())["cells"])
+    shown = [cell for cell in json.loads(path.read_text())["cells"]  # the deck leaves skip and notes cells out
+             if cell.get("metadata", {}).get("slideshow", {}).get("slide_type") not in ("skip", "notes")]
+    widget_cells = sum(any(WIDGET in output.get("data", {}) for output in cell.get("outputs", [])) for cell in shown)
     context = browser.new_context(viewport={"width": WIDTH, "height": HEIGHT})
     try:
         page = context.new_page()
