@@ -174,14 +174,25 @@ function render({ model, el }) {
     aim((event.clientY - box.top) / box.height);
     if (trace()) trace().push({ kind: "move", target: Math.round(target * 1e4) / 1e4, t: event.timeStamp });
   });
-  canvas.addEventListener("pointerdown", () => {
+  const REFOCUS_MS = 500;  // how long after a click the canvas takes the keyboard back from its own cell
+  let pressed = -Infinity;  // when the canvas was last clicked
+  canvas.addEventListener("pointerdown", (event) => {
+    pressed = event.timeStamp;
     canvas.focus({ preventScroll: true });
     start();
   });
   // the notebook may take the keyboard back as it activates the cell: take it again once the click is done
   canvas.addEventListener("click", () => canvas.focus({ preventScroll: true }));
   canvas.addEventListener("focus", () => { canvas.style.outlineColor = C.line; });
-  canvas.addEventListener("blur", () => { canvas.style.outlineColor = "transparent"; });
+  canvas.addEventListener("blur", (event) => {
+    canvas.style.outlineColor = "transparent";
+    // ... also when it does so a moment later (the cell or the deck around the canvas focusing itself after the
+    // click): not when the keyboard goes anywhere else, or long after the click
+    const to = event.relatedTarget;
+    if (to && to.contains(canvas) && event.timeStamp - pressed < REFOCUS_MS) {
+      requestAnimationFrame(() => canvas.focus({ preventScroll: true }));
+    }
+  });
   canvas.addEventListener("keydown", (event) => {
     if (event.altKey || event.ctrlKey || event.metaKey) return;
     const key = event.key.toLowerCase();
